@@ -6,8 +6,12 @@
 pub mod astrometry;
 pub mod budget_cmd;
 pub mod config;
+pub mod live;
 pub mod output;
 pub mod pipeline;
 pub mod plots;
+pub mod record;
+pub mod replay;
 pub mod report;
 pub mod screen_cmd;
+pub mod stages;

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use aris::config::{self, ConfigErrors, Sources};
-use aris::{budget_cmd, output, pipeline, report, screen_cmd};
+use aris::{budget_cmd, live, output, pipeline, replay, report, screen_cmd};
 
 /// An elevation in degrees, above 0 and at most 90.
 fn parse_elevation(text: &str) -> Result<f64, String> {
@@ -50,6 +50,51 @@ enum Command {
         /// Print only the results folder, no summary table or progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Record every stream to run.mcap in the results folder.
+        #[arg(long)]
+        record: bool,
+        /// One OS process per station, correlator, calibrator, imager and recorder, over
+        /// iceoryx2 shared memory (records run.mcap).
+        #[arg(long)]
+        live: bool,
+    },
+    /// Re-run the stages after --from on a recording's streams (and check them with --verify).
+    Replay {
+        /// The recording (run.mcap).
+        recording: PathBuf,
+        /// The first stage to run again.
+        #[arg(long, value_enum, default_value = "correlator")]
+        from: replay::FromStage,
+        /// Compare every message the replay produces with the recorded one; report the first
+        /// that differs.
+        #[arg(long)]
+        verify: bool,
+        /// Replay the readable part of a damaged or incomplete recording.
+        #[arg(long)]
+        readable_part: bool,
+        /// Results folder of the replayed run.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// No progress bar or summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Describe a recording: run header, channels, message counts, time range, damage.
+    Inspect {
+        /// The recording (run.mcap).
+        recording: PathBuf,
+        /// Plot one field of a station stream: /station/<CODE>/<delay|troposphere|tec|elevation|sefd>.
+        #[arg(long, value_name = "TOPIC/FIELD")]
+        plot: Option<String>,
+        /// Where the plot goes.
+        #[arg(long, value_name = "PNG", default_value = "plot.png")]
+        out: PathBuf,
+    },
+    /// A stage of a live run (started by `aris run --live`, not by hand).
+    #[command(hide = true)]
+    Stage {
+        #[command(flatten)]
+        args: live::StageArgs,
     },
     /// The analytic error budget of section 3: table 3-1 (8.4, 22, 43 GHz) by default, or
     /// the configured observation with --config / --preset.
@@ -274,12 +319,58 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Replay {
+            recording,
+            from,
+            verify,
+            readable_part,
+            out,
+            quiet,
+        } => run_replay(
+            &recording,
+            from,
+            verify,
+            readable_part,
+            out.as_deref(),
+            quiet,
+        ),
+        Command::Inspect {
+            recording,
+            plot,
+            out,
+        } => {
+            let result = match plot {
+                Some(what) => replay::plot_field(&recording, &what, &out)
+                    .map(|n| format!("{n} samples plotted to {}\n", out.display())),
+                None => replay::inspect(&recording),
+            };
+            match result {
+                Ok(text) => {
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("aris: {e:#}");
+                    ExitCode::from(EXIT_INPUT)
+                }
+            }
+        }
+        Command::Stage { args } => match live::run_stage(&args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(_) if live::was_stopped() => ExitCode::FAILURE,
+            Err(e) => {
+                eprintln!("aris stage {}: {e:#}", args.describe());
+                ExitCode::FAILURE
+            }
+        },
         Command::Run {
             config,
             preset,
             out,
             seed,
             quiet,
+            record,
+            live: live_run,
         } => {
             let loaded = config::load(&Sources {
                 presets: &preset,
@@ -297,27 +388,110 @@ fn main() -> ExitCode {
                 eprintln!("aris: {e}");
                 return ExitCode::from(EXIT_INPUT);
             }
-            match pipeline::run(&settings, &text, !quiet) {
-                Ok(result) => match output::write(&out, &settings, &result) {
-                    Ok(()) => {
-                        if !quiet {
-                            print!("{}", report::summary_text(&settings, &result));
-                        }
-                        println!("results in {}", out.display());
-                        ExitCode::SUCCESS
+            let outcome = if live_run {
+                live::run_live(&settings, &text, &out, !quiet)
+            } else {
+                run_in_process(&settings, &text, &out, record, !quiet)
+            };
+            match outcome {
+                Ok(summary) => {
+                    if !quiet {
+                        print!("{summary}");
                     }
-                    Err(e) => {
-                        eprintln!("aris: writing the results failed: {e:#}");
-                        ExitCode::FAILURE
-                    }
-                },
+                    println!("results in {}", out.display());
+                    ExitCode::SUCCESS
+                }
                 Err(e) => {
-                    eprintln!("aris: the simulation failed: {e:#}");
+                    eprintln!("aris: {e:#}");
                     ExitCode::FAILURE
                 }
             }
         }
     }
+}
+
+/// The one-process run, optionally recording; returns the summary text.
+fn run_in_process(
+    settings: &config::Settings,
+    text: &str,
+    out: &std::path::Path,
+    record: bool,
+    progress: bool,
+) -> anyhow::Result<String> {
+    use anyhow::Context;
+    let staging = output::Staging::begin(out)?;
+    let planned = pipeline::plan(settings, text).context("the simulation failed")?;
+    let mut timing = std::collections::BTreeMap::new();
+    timing.insert("plan_stations_s", planned.plan_s);
+    let recorder = if record {
+        Some(aris::record::RecorderThread::start(
+            &staging.dir().join(live::RECORDING),
+            &planned.header,
+            pipeline::epoch_unix_ns(settings)?,
+        )?)
+    } else {
+        None
+    };
+    let result = pipeline::stream(
+        settings,
+        planned.header,
+        pipeline::Feed::Simulate(planned.stations),
+        recorder.as_ref().and_then(|r| r.sink()),
+        progress,
+        timing,
+    );
+    if let Some(r) = recorder {
+        r.finish(result.is_ok()).context("recording")?;
+    }
+    let result = result.context("the simulation failed")?;
+    output::write_results(staging.dir(), settings, &result)
+        .context("writing the results failed")?;
+    staging.commit()?;
+    Ok(report::summary_text(settings, &result))
+}
+
+fn run_replay(
+    recording: &std::path::Path,
+    from: replay::FromStage,
+    verify: bool,
+    readable_part: bool,
+    out: Option<&std::path::Path>,
+    quiet: bool,
+) -> ExitCode {
+    let replayed = match replay::replay_file(recording, from, verify, readable_part, !quiet) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("aris: {e:#}");
+            return ExitCode::from(EXIT_INPUT);
+        }
+    };
+    if !quiet {
+        print!(
+            "{}",
+            report::summary_text(&replayed.settings, &replayed.result)
+        );
+    }
+    if let Some(out) = out {
+        if let Err(e) = output::write(out, &replayed.settings, &replayed.result) {
+            eprintln!("aris: writing the results failed: {e:#}");
+            return ExitCode::FAILURE;
+        }
+        println!("results in {}", out.display());
+    }
+    if verify {
+        for (topic, n) in &replayed.compared {
+            println!("verified {topic}: {n} messages");
+        }
+        if let Some(m) = &replayed.mismatch {
+            println!(
+                "MISMATCH: {} message {} (t = {} s): {}",
+                m.topic, m.seq, m.t_s, m.detail
+            );
+            return ExitCode::FAILURE;
+        }
+        println!("every replayed message matches the recording");
+    }
+    ExitCode::SUCCESS
 }
 
 fn input_error(e: &ConfigErrors) -> ExitCode {

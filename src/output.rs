@@ -39,38 +39,77 @@ fn staging(out: &Path) -> PathBuf {
     out.with_file_name(format!(".{name}.partial-{}", std::process::id()))
 }
 
+/// A results folder being written: a hidden sibling of the destination that replaces it
+/// only on [`Staging::commit`], and is removed if dropped before.
+pub struct Staging {
+    out: PathBuf,
+    dir: PathBuf,
+    committed: bool,
+}
+
+impl Staging {
+    /// Check the destination and create the staging folder.
+    pub fn begin(out: &Path) -> Result<Self> {
+        check_destination(out)?;
+        if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        let dir = staging(out);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).ok();
+        }
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        Ok(Staging {
+            out: out.to_path_buf(),
+            dir,
+            committed: false,
+        })
+    }
+
+    /// The staging folder (write the results' files here).
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Move the staging folder into place (its files must be written).
+    pub fn commit(mut self) -> Result<()> {
+        if self.out.exists() {
+            std::fs::remove_dir_all(&self.out)
+                .with_context(|| format!("replacing {}", self.out.display()))?;
+        }
+        std::fs::rename(&self.dir, &self.out)
+            .with_context(|| format!("moving the results into {}", self.out.display()))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            std::fs::remove_dir_all(&self.dir).ok();
+        }
+    }
+}
+
+/// Write summary.json, config.toml and the plots of a run into `dir`.
+pub fn write_results(dir: &Path, s: &Settings, r: &RunResult) -> Result<()> {
+    plots::fringe_phases(&dir.join("fringe_phases.png"), s, r)?;
+    plots::clean_image(&dir.join("clean_image.png"), s, r)?;
+    plots::uv_coverage(&dir.join("uv_coverage.png"), s, r)?;
+    if !r.orbit_tracks.is_empty() {
+        plots::orbit_projection(&dir.join("orbit.png"), s, r)?;
+    }
+    std::fs::write(dir.join("config.toml"), &r.header.config_toml)?;
+    let json = serde_json::to_string_pretty(&report::summary(s, r))?;
+    std::fs::write(dir.join(MARKER), json)?;
+    Ok(())
+}
+
 /// Write summary.json and the plots, then move them into place.
 pub fn write(out: &Path, s: &Settings, r: &RunResult) -> Result<()> {
-    check_destination(out)?;
-    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating {}", parent.display()))?;
-    }
-    let stage = staging(out);
-    if stage.exists() {
-        std::fs::remove_dir_all(&stage).ok();
-    }
-    std::fs::create_dir_all(&stage).with_context(|| format!("creating {}", stage.display()))?;
-    let result = (|| -> Result<()> {
-        plots::fringe_phases(&stage.join("fringe_phases.png"), s, r)?;
-        plots::clean_image(&stage.join("clean_image.png"), s, r)?;
-        plots::uv_coverage(&stage.join("uv_coverage.png"), s, r)?;
-        if !r.orbit_tracks.is_empty() {
-            plots::orbit_projection(&stage.join("orbit.png"), s, r)?;
-        }
-        std::fs::write(stage.join("config.toml"), &r.header.config_toml)?;
-        let json = serde_json::to_string_pretty(&report::summary(s, r))?;
-        std::fs::write(stage.join(MARKER), json)?;
-        Ok(())
-    })();
-    if let Err(e) = result {
-        std::fs::remove_dir_all(&stage).ok();
-        return Err(e);
-    }
-    if out.exists() {
-        std::fs::remove_dir_all(out).with_context(|| format!("replacing {}", out.display()))?;
-    }
-    std::fs::rename(&stage, out)
-        .with_context(|| format!("moving the results into {}", out.display()))?;
-    Ok(())
+    let staging = Staging::begin(out)?;
+    write_results(staging.dir(), s, r)?;
+    staging.commit()
 }

@@ -16,17 +16,17 @@ use anyhow::{Context, Result, anyhow};
 use crossbeam_channel::bounded;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use calibrator::Calibrator;
-use correlator::{Correlator, CorrelatorConfig, SourceField};
-use imager::{ImageProducts, Imager, ImagerConfig, Visibility, Weighting};
-use recordings::{CalibratedFringe, Fringe, RunHeader, SourceInfo, SourceRole, StationKind};
+use correlator::{CorrelatorConfig, SourceField};
+use imager::ImageProducts;
+use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch};
+use recordings::{RunHeader, SourceInfo, SourceRole};
 use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, Station};
 use stations::troposphere::TroposphereParams;
 
 use crate::config::Settings;
-
-/// Speed of light, m/s.
-const C: f64 = correlator::SPEED_OF_LIGHT_M_S;
+use crate::stages::{
+    CalibratorStage, CorrelatorStage, FringeTap, SampleTap, Sink, Stream, Taps, emit,
+};
 
 /// Running sums of the target fringe phase about the model phase for one baseline.
 #[derive(Clone, Debug, Default)]
@@ -38,7 +38,7 @@ pub struct PhaseStats {
 }
 
 impl PhaseStats {
-    fn add(&mut self, phase: f64) {
+    pub(crate) fn add(&mut self, phase: f64) {
         self.n += 1;
         self.sum_sq += phase * phase;
     }
@@ -128,7 +128,7 @@ pub struct OrbitPoint {
 }
 
 impl StationUsage {
-    fn count(&mut self, sample: &recordings::StationSample) {
+    pub(crate) fn count(&mut self, sample: &recordings::StationSample) {
         if sample.pointing == recordings::Pointing::Slewing {
             return;
         }
@@ -142,9 +142,6 @@ impl StationUsage {
         }
     }
 }
-
-/// Sampling interval of the (u, v) coverage kept for plots, s.
-const UV_SAMPLE_S: u32 = 30;
 
 /// Everything a run produces.
 pub struct RunResult {
@@ -171,17 +168,6 @@ pub struct RunResult {
     pub uncalibrated: u64,
     /// Wall-clock seconds of each phase.
     pub timing: BTreeMap<&'static str, f64>,
-}
-
-/// Wrap a phase into (-pi, pi].
-fn wrap(phi: f64) -> f64 {
-    phi.sin().atan2(phi.cos())
-}
-
-/// Phase of the channel-averaged fringe relative to the model visibility, rad.
-fn residual_phase(vis: &[recordings::Complex], model: recordings::Complex) -> f64 {
-    let sum: recordings::Complex = vis.iter().sum();
-    (sum * model.conj()).arg()
 }
 
 /// The array configuration for the stations crate.
@@ -308,24 +294,21 @@ pub fn plan_array(s: &Settings) -> Result<PlannedArray> {
     })
 }
 
-/// Run the whole observation in this process.
-pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult> {
-    let mut timing = BTreeMap::new();
-    let t0 = Instant::now();
-    let PlannedArray {
-        stations,
-        shared_draws,
-        calibrator_error_rad,
-    } = plan_array(s)?;
-    timing.insert("plan_stations_s", t0.elapsed().as_secs_f64());
-
-    let header = RunHeader {
+/// The run header of the configured observation: `stations` and `draws` come from the
+/// planned stations ([`Station::info`], [`Station::static_draws`]) and the array's shared draws.
+pub fn run_header(
+    s: &Settings,
+    config_toml: &str,
+    stations: Vec<recordings::StationInfo>,
+    draws: Vec<recordings::StaticDraw>,
+) -> RunHeader {
+    RunHeader {
         aris_version: env!("CARGO_PKG_VERSION").to_string(),
         config_toml: config_toml.to_string(),
         seed: s.seed,
         start_utc: s.start_utc.clone(),
         duration_s: s.duration_s,
-        stations: stations.iter().map(Station::info).collect(),
+        stations,
         sources: [
             SourceInfo {
                 name: "target".into(),
@@ -342,35 +325,44 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
         ],
         channel_frequencies_hz: s.channel_frequencies_hz(),
         channel_width_hz: s.channel_width_hz(),
-        static_draws: shared_draws
-            .into_iter()
-            .chain(stations.iter().flat_map(Station::static_draws))
-            .collect(),
+        static_draws: draws,
+    }
+}
+
+/// The calibrator's a priori position error (east, north), rad, as the header logs it.
+pub fn calibrator_error_from_header(header: &RunHeader) -> Result<(f64, f64)> {
+    let get = |name: &str| {
+        header
+            .static_draws
+            .iter()
+            .find(|d| d.station == "*" && d.name == name)
+            .map(|d| d.value)
+            .ok_or_else(|| anyhow!("the run header has no draw {name}"))
     };
-    let space: Vec<bool> = header
-        .stations
-        .iter()
-        .map(|st| st.kind == StationKind::Space)
-        .collect();
+    Ok((
+        get("calibrator_position_error_east")?,
+        get("calibrator_position_error_north")?,
+    ))
+}
 
-    let mut correlator = Correlator::new(correlator_config(s, stations.len()))?;
-    let mut calibrator = Calibrator::new(s.schedule);
-    let mut imager = Imager::new(ImagerConfig {
-        pixels: s.imaging.pixels,
-        pixel_size_rad: s.imaging.pixel_size_rad,
-        clean_box_pixels: s.imaging.clean_box,
-        loop_gain: s.imaging.loop_gain,
-        max_iterations: s.imaging.max_iterations,
-        threshold_jy: None,
-        weighting: if s.imaging.uniform {
-            Weighting::Uniform
-        } else {
-            Weighting::Natural
-        },
-    })?;
+/// The observation start as nanoseconds since 1970 (UTC), the log-time origin of recordings.
+pub fn epoch_unix_ns(s: &Settings) -> Result<u64> {
+    let epoch = stations::time::ObservingEpoch::parse_utc(&s.start_utc)
+        .map_err(|e| anyhow!("observation start {}: {e}", s.start_utc))?;
+    let unix_s = epoch.instant(0.0).to_unix_seconds();
+    if !(0.0..1.8e10).contains(&unix_s) {
+        return Err(anyhow!(
+            "observation start {} is outside the range a recording can stamp",
+            s.start_utc
+        ));
+    }
+    Ok((unix_s * 1e9).round() as u64)
+}
 
-    let bar = if progress {
-        ProgressBar::new(u64::from(s.duration_s))
+/// The progress bar over simulated time (hidden unless `visible`).
+pub fn progress_bar(duration_s: u32, visible: bool) -> ProgressBar {
+    let bar = if visible {
+        ProgressBar::new(u64::from(duration_s))
     } else {
         ProgressBar::hidden()
     };
@@ -380,210 +372,222 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    bar
+}
+
+/// A planned run: the header and the stations, ready to stream.
+pub struct Planned {
+    /// The run header.
+    pub header: RunHeader,
+    /// The stations, in stream order.
+    pub stations: Vec<Station>,
+    /// Wall-clock seconds of the planning.
+    pub plan_s: f64,
+}
+
+/// Plan the configured observation: every station, and the run header.
+pub fn plan(s: &Settings, config_toml: &str) -> Result<Planned> {
+    let t0 = Instant::now();
+    let PlannedArray {
+        stations,
+        shared_draws,
+        ..
+    } = plan_array(s)?;
+    let header = run_header(
+        s,
+        config_toml,
+        stations.iter().map(Station::info).collect(),
+        shared_draws
+            .into_iter()
+            .chain(stations.iter().flat_map(Station::static_draws))
+            .collect(),
+    );
+    Ok(Planned {
+        header,
+        stations,
+        plan_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Run the whole observation in this process (threads over crossbeam channels).
+pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult> {
+    let planned = plan(s, config_toml)?;
+    let mut timing = BTreeMap::new();
+    timing.insert("plan_stations_s", planned.plan_s);
+    stream(
+        s,
+        planned.header,
+        Feed::Simulate(planned.stations),
+        None,
+        progress,
+        timing,
+    )
+}
+
+/// Recorded streams to run the later stages on (replay).
+pub struct Recorded {
+    /// Every station's samples, one `Vec` per second in station order.
+    pub samples: Vec<Vec<recordings::StationSample>>,
+    /// The correlator's batches: given, the correlator does not run.
+    pub fringes: Option<Vec<FringeBatch>>,
+    /// The calibrator's batches: given, the calibrator does not run.
+    pub calibrated: Option<Vec<CalibratedBatch>>,
+}
+
+/// What feeds the stages.
+pub enum Feed {
+    /// Simulate the planned stations.
+    Simulate(Vec<Station>),
+    /// Recorded streams: the stages after the last recorded one run.
+    Replay(Recorded),
+}
+
+/// Stream a run through the correlator, the calibrator and the imager, one thread each.
+/// With a `sink`, every stream a stage produces here is also sent there, encoded (a
+/// recorder, or a verifier), from the stage that produced it.
+pub fn stream(
+    s: &Settings,
+    header: RunHeader,
+    feed: Feed,
+    sink: Sink,
+    progress: bool,
+    mut timing: BTreeMap<&'static str, f64>,
+) -> Result<RunResult> {
+    let Taps {
+        samples: mut sample_tap,
+        fringes: mut fringe_tap,
+        imaging: mut imaging_tap,
+    } = Taps::new(s, &header)?;
+    let n_stations = header.stations.len();
+    let (stations, recorded) = match feed {
+        Feed::Simulate(st) => (st, None),
+        Feed::Replay(r) => (Vec::new(), Some(r)),
+    };
+    let (samples_in, fringes_in, calibrated_in) = match recorded {
+        Some(r) => (Some(r.samples), r.fringes, r.calibrated),
+        None => (None, None, None),
+    };
+    let mut correlator = match fringes_in {
+        None => Some(CorrelatorStage::new(s, n_stations)?),
+        Some(_) => None,
+    };
+    let mut calibrator = calibrated_in.is_none().then(|| CalibratorStage::new(s));
+    let bar = progress_bar(s.duration_s, progress);
     let t1 = Instant::now();
     let (tx_samples, rx_samples) = bounded::<Vec<recordings::StationSample>>(256);
-    let (tx_fringes, rx_fringes) = bounded::<Vec<Fringe>>(256);
-    let (tx_cal, rx_cal) = bounded::<Vec<CalibratedFringe>>(256);
+    let (tx_fringes, rx_fringes) = bounded::<FringeBatch>(256);
+    let (tx_cal, rx_cal) = bounded::<CalibratedBatch>(256);
     let duration = s.duration_s;
-    let n_stations = stations.len();
-    let centre = s.pair_centre_rad;
-    let to_lambda = s.sky_frequency_hz / C;
-    let nu0 = s.sky_frequency_hz;
 
-    let outcome = thread::scope(|scope| -> Result<_> {
+    let taps = thread::scope(|scope| -> Result<_> {
         let stations = &stations;
         let bar = &bar;
-        let space = &space;
+        let sink_p = sink.clone();
         // Stations: every station's sample for each second, in stream order.
-        let producer = scope.spawn(move || {
-            for t in 0..duration {
-                let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
-                if tx_samples.send(batch).is_err() {
-                    return;
-                }
-                if t % 600 == 0 {
+        let producer = scope.spawn(move || -> Result<()> {
+            let send = |t: u32, batch: Vec<recordings::StationSample>| {
+                if t.is_multiple_of(600) {
                     bar.set_position(u64::from(t));
                 }
-            }
-        });
-        // Correlator.
-        let corr = scope.spawn(move || -> Result<(Vec<StationUsage>, Vec<OrbitPoint>)> {
-            let mut usage: Vec<StationUsage> =
-                (0..n_stations).map(|_| StationUsage::default()).collect();
-            let mut tracks = Vec::new();
-            for batch in rx_samples {
-                let mut out = Vec::new();
-                for sample in batch {
-                    if let Some(u) = usage.get_mut(usize::from(sample.station)) {
-                        u.count(&sample);
-                    }
-                    if sample.t_s % UV_SAMPLE_S == 0 && space[usize::from(sample.station)] {
-                        let p =
-                            recordings::geometry::uvw(sample.position_gcrs_m, centre.0, centre.1);
-                        tracks.push(OrbitPoint {
-                            station: sample.station,
-                            t_s: sample.t_s,
-                            u_m: p[0],
-                            v_m: p[1],
-                            eclipse: sample.los[0]
-                                .flags
-                                .contains(recordings::Flags::EARTH_ECLIPSE),
-                        });
-                    }
-                    out.extend(correlator.process(sample)?);
-                }
-                if !out.is_empty() && tx_fringes.send(out).is_err() {
-                    return Ok((usage, tracks));
-                }
-            }
-            correlator.finish()?;
-            Ok((usage, tracks))
-        });
-        // Calibrator, tapping the fringes for the "before" statistics.
-        let cal = scope.spawn(move || -> Result<_> {
-            let mut before: BTreeMap<[u16; 2], BaselinePhases> = BTreeMap::new();
-            let mut series: BTreeMap<[u16; 2], BaselineSeries> = BTreeMap::new();
-            let mut uv: Vec<UvPoint> = Vec::new();
-            for batch in rx_fringes {
-                let mut out = Vec::new();
-                for f in batch {
-                    let is_space =
-                        space[usize::from(f.baseline[0])] || space[usize::from(f.baseline[1])];
-                    let phase = residual_phase(&f.vis, f.model);
-                    if f.t_s % UV_SAMPLE_S == 0 {
-                        uv.push(UvPoint {
-                            source: f.source,
-                            u_m: f.uvw_m[0],
-                            v_m: f.uvw_m[1],
-                            space: is_space,
-                        });
-                    }
-                    if f.source == SourceRole::Target {
-                        let p = before.entry(f.baseline).or_default();
-                        p.fringe_before.add(phase);
-                        p.error_before.add(wrap(correlator::error_phase_rad(
-                            f.delay_error_s,
-                            f.tec_error,
-                            nu0,
-                        )));
-                    }
-                    if is_space {
-                        let entry = series.entry(f.baseline).or_default();
-                        let point = SeriesPoint {
-                            t_s: f.t_s,
-                            fringe_rad: phase,
-                            error_rad: wrap(correlator::error_phase_rad(
-                                f.delay_error_s,
-                                f.tec_error,
-                                nu0,
-                            )),
-                        };
-                        match f.source {
-                            SourceRole::Target => entry.target_before.push(point),
-                            SourceRole::Calibrator => entry.calibrator.push(point),
+                tx_samples.send(batch).is_ok()
+            };
+            match samples_in {
+                Some(recorded) => {
+                    for (t, batch) in (0..).zip(recorded) {
+                        if !send(t, batch) {
+                            break;
                         }
                     }
-                    out.extend(calibrator.process(f)?.calibrated);
                 }
-                if !out.is_empty() && tx_cal.send(out).is_err() {
-                    return Ok((before, series, uv));
+                None => {
+                    for t in 0..duration {
+                        let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
+                        for sample in &batch {
+                            emit(&sink_p, Stream::Station(sample.station), sample)?;
+                        }
+                        if !send(t, batch) {
+                            break;
+                        }
+                    }
                 }
             }
-            let rest = calibrator.finish().calibrated;
-            if !rest.is_empty() {
-                let _ = tx_cal.send(rest);
-            }
-            Ok((before, series, uv))
+            Ok(())
         });
-        // Imager (this thread), tapping the calibrated fringes for the "after" statistics.
-        let mut after: BTreeMap<[u16; 2], (PhaseStats, PhaseStats)> = BTreeMap::new();
-        let mut after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>> = BTreeMap::new();
-        let mut uncalibrated = 0u64;
-        for batch in rx_cal {
-            for c in batch {
-                if !c.flags.is_good() {
-                    uncalibrated += 1;
-                    continue;
+        let sink_c = sink.clone();
+        let corr = scope.spawn(move || -> Result<SampleTap> {
+            for (t, batch) in (0..).zip(rx_samples) {
+                for sample in &batch {
+                    sample_tap.add(sample);
                 }
-                let phase = residual_phase(&c.vis, c.model);
-                let a = after.entry(c.baseline).or_default();
-                let error = wrap(
-                    correlator::error_phase_rad(c.delay_error_s, c.tec_error, nu0)
-                        - c.phase_cal_rad,
-                );
-                a.0.add(phase);
-                a.1.add(error);
-                if space[usize::from(c.baseline[0])] || space[usize::from(c.baseline[1])] {
-                    after_series
-                        .entry(c.baseline)
-                        .or_default()
-                        .push(SeriesPoint {
-                            t_s: c.t_s,
-                            fringe_rad: phase,
-                            error_rad: error,
-                        });
-                }
-                let weight = 1.0 / (c.sigma_jy * c.sigma_jy).max(f64::MIN_POSITIVE);
-                for v in &c.vis {
-                    // V does not vary across the channels (section 4.1.3): grid at nu_0.
-                    imager.add(&Visibility {
-                        u_lambda: c.uvw_m[0] * to_lambda,
-                        v_lambda: c.uvw_m[1] * to_lambda,
-                        vis: *v,
-                        weight,
-                    });
+                if let Some(correlator) = correlator.as_mut() {
+                    let fringes = correlator.second(t, batch)?;
+                    emit(&sink_c, Stream::Fringes, &fringes)?;
+                    if tx_fringes.send(fringes).is_err() {
+                        return Ok(sample_tap);
+                    }
                 }
             }
+            match correlator {
+                Some(c) => c.finish()?,
+                None => {
+                    for batch in fringes_in.into_iter().flatten() {
+                        if tx_fringes.send(batch).is_err() {
+                            break;
+                        }
+                    }
+                }
+            }
+            Ok(sample_tap)
+        });
+        let sink_k = sink.clone();
+        let cal = scope.spawn(move || -> Result<FringeTap> {
+            let send = |(solutions, calibrated): (SolutionBatch, CalibratedBatch)| {
+                emit(&sink_k, Stream::Solutions, &solutions)?;
+                emit(&sink_k, Stream::Calibrated, &calibrated)?;
+                Ok::<_, anyhow::Error>(tx_cal.send(calibrated).is_ok())
+            };
+            for batch in rx_fringes {
+                fringe_tap.add(&batch);
+                if let Some(calibrator) = calibrator.as_mut()
+                    && !send(calibrator.batch(batch)?)?
+                {
+                    return Ok(fringe_tap);
+                }
+            }
+            match calibrator.as_mut() {
+                Some(c) => {
+                    send(c.finish(duration))?;
+                }
+                None => {
+                    for batch in calibrated_in.into_iter().flatten() {
+                        if tx_cal.send(batch).is_err() {
+                            break;
+                        }
+                    }
+                }
+            }
+            Ok(fringe_tap)
+        });
+        for batch in rx_cal {
+            imaging_tap.add(&batch);
         }
         producer
             .join()
-            .map_err(|_| anyhow!("the station stage panicked"))?;
-        let (usage, tracks) = corr
+            .map_err(|_| anyhow!("the station stage panicked"))??;
+        let samples = corr
             .join()
-            .map_err(|_| anyhow!("the correlator stage panicked"))?
-            .context("correlator")?;
-        let (mut phases, mut series, uv) = cal
+            .map_err(|_| anyhow!("the correlator stage panicked"))??;
+        let fringes = cal
             .join()
-            .map_err(|_| anyhow!("the calibrator stage panicked"))?
-            .context("calibrator")?;
-        for (b, (fringe, error)) in after {
-            let p = phases.entry(b).or_default();
-            p.fringe_after = fringe;
-            p.error_after = error;
-        }
-        for (b, s) in after_series {
-            series.entry(b).or_default().target_after = s;
-        }
-        Ok((phases, series, uv, usage, tracks, uncalibrated, imager))
+            .map_err(|_| anyhow!("the calibrator stage panicked"))??;
+        Ok(Taps {
+            samples,
+            fringes,
+            imaging: imaging_tap,
+        })
     })?;
+    drop(sink);
     bar.finish_and_clear();
-    let (phases, space_series, uv_coverage, usage, orbit_tracks, uncalibrated, imager) = outcome;
     timing.insert("stream_s", t1.elapsed().as_secs_f64());
-    let t2 = Instant::now();
-    let image = imager
-        .finish()
-        .context("imaging the phase-referenced target")?;
-    timing.insert("image_s", t2.elapsed().as_secs_f64());
-    timing.insert("total_s", t0.elapsed().as_secs_f64());
-    Ok(RunResult {
-        header,
-        phases,
-        space_series,
-        uv_coverage,
-        usage,
-        orbit_tracks,
-        calibrator_error_rad,
-        expected_shift_rad: crate::astrometry::target_image_shift_rad(
-            (s.target.ra_rad, s.target.dec_rad),
-            (s.calibrator.ra_rad, s.calibrator.dec_rad),
-            stations::geometric_errors::CalibratorPositionError {
-                east_rad: calibrator_error_rad.0,
-                north_rad: calibrator_error_rad.1,
-            }
-            .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
-        ),
-        image,
-        uncalibrated,
-        timing,
-    })
+    taps.finish(s, header, timing)
 }

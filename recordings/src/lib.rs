@@ -25,9 +25,11 @@
 mod flags;
 pub mod geometry;
 mod messages;
+pub mod recording;
 mod run_header;
 mod schedule;
 pub mod seeds;
+pub mod wire;
 
 pub use flags::Flags;
 pub use messages::{

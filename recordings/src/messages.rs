@@ -4,8 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Complex, Flags};
 
-/// One of the two sources of a phase-referencing pair.
+/// One of the two sources of a phase-referencing pair. On the wire a `uint8`: 0 target,
+/// 1 calibrator (the ros2msg schemas of [`crate::wire`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(into = "u8", try_from = "u8")]
 pub enum SourceRole {
     /// The phase-referencing calibrator (superscript c in the paper).
     Calibrator,
@@ -34,13 +36,56 @@ impl SourceRole {
     }
 }
 
-/// What a station's antenna does during one second of the switching schedule.
+/// What a station's antenna does during one second of the switching schedule. On the wire a
+/// `uint8`: 0 slewing, 1 on the target, 2 on the calibrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(into = "u8", try_from = "u8")]
 pub enum Pointing {
     /// On source, recording the given source.
     OnSource(SourceRole),
     /// Moving between the two sources; no data.
     Slewing,
+}
+
+impl From<SourceRole> for u8 {
+    fn from(r: SourceRole) -> u8 {
+        r.index() as u8
+    }
+}
+
+impl TryFrom<u8> for SourceRole {
+    type Error = String;
+    fn try_from(v: u8) -> Result<Self, String> {
+        match v {
+            0 => Ok(SourceRole::Target),
+            1 => Ok(SourceRole::Calibrator),
+            _ => Err(format!(
+                "source role {v}: must be 0 (target) or 1 (calibrator)"
+            )),
+        }
+    }
+}
+
+impl From<Pointing> for u8 {
+    fn from(p: Pointing) -> u8 {
+        match p {
+            Pointing::Slewing => 0,
+            Pointing::OnSource(role) => 1 + u8::from(role),
+        }
+    }
+}
+
+impl TryFrom<u8> for Pointing {
+    type Error = String;
+    fn try_from(v: u8) -> Result<Self, String> {
+        match v {
+            0 => Ok(Pointing::Slewing),
+            1 | 2 => Ok(Pointing::OnSource(SourceRole::try_from(v - 1)?)),
+            _ => Err(format!(
+                "pointing {v}: must be 0 (slewing), 1 (target) or 2 (calibrator)"
+            )),
+        }
+    }
 }
 
 /// The delay errors of one line of sight, each component its own field so that a recording

@@ -270,7 +270,18 @@ pub fn merged_table(src: &Sources) -> Result<toml::Table, ConfigError> {
 
 /// Read the layers and resolve them into validated settings; also return the merged TOML.
 pub fn load(src: &Sources) -> Result<(Settings, String), ConfigErrors> {
-    let table = merged_table(src)?;
+    resolve_table(merged_table(src)?)
+}
+
+/// Load a merged configuration given as text (a run header's, or a stage process's), over
+/// the built-in default; `origin` names it in error messages.
+pub fn load_text(text: &str, origin: &str) -> Result<(Settings, String), ConfigErrors> {
+    let mut table = parse_layer(DEFAULT_TOML, "the built-in default")?;
+    merge(&mut table, parse_layer(text, origin)?, origin, "")?;
+    resolve_table(table)
+}
+
+fn resolve_table(table: toml::Table) -> Result<(Settings, String), ConfigErrors> {
     let raw: raw::RawConfig = serde_path_to_error::deserialize(toml::Value::Table(table.clone()))
         .map_err(|e| ConfigError::Type {
         key: e.path().to_string(),

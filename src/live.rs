@@ -1,0 +1,1016 @@
+//! `aris run --live`: one OS process per station, correlator, calibrator, imager and
+//! recorder, streaming over iceoryx2 shared-memory publish-subscribe (DESIGN.md).
+//!
+//! The stage processes are this same executable (`aris stage --kind ...`), started and
+//! watched by the orchestrator, which speaks to each over its standard input and output in
+//! lines:
+//!
+//! 1. every stage creates its publishers and prints `ready` (a station: `ready <json>` with
+//!    its header entry and draws);
+//! 2. the orchestrator writes the run header to `header.json` and sends `subscribe`; every
+//!    stage creates its subscribers, connects them, prints `subscribed`;
+//! 3. the orchestrator sends `go` (the handshake that cures iceoryx2's start-up loss);
+//! 4. stages stream; the imager prints `progress <t>`; each prints `done` and exits 0.
+//!
+//! `abort` (or the end of its standard input) stops a stage at once. The orchestrator sends
+//! it to every stage when one dies, fails, or stops making progress, then kills what is left
+//! and removes the shared-memory resources of the dead.
+//!
+//! Streams: one service per stream, named `aris/<run id>/<stream>`, with a per-run file
+//! prefix, so that concurrent runs never meet. Each sample is a 16-byte frame header
+//! (`seq` u64, `t_s` u32, `end` u32, little endian) and the message's CDR bytes
+//! ([`recordings::wire`]); `end` = 1 closes the stream. No loss: no safe overflow, blocking
+//! back-pressure, a subscriber buffer, and a sequence check by every consumer.
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow, bail};
+use crossbeam_channel::{Receiver, RecvTimeoutError, unbounded};
+use iceoryx2::port::BackpressureAction;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+
+use recordings::wire::{CalibratedBatch, FringeBatch, StreamMessage, decode};
+use recordings::{RunHeader, StaticDraw, StationInfo, StationSample};
+
+use crate::config::{self, Settings};
+use crate::record::RecordingSession;
+use crate::stages::{CalibratorStage, CorrelatorStage, Emitted, Stream, Taps};
+
+/// File name of the recording inside a results folder.
+pub const RECORDING: &str = "run.mcap";
+/// Subscriber buffer per connection, samples.
+const BUFFER: usize = 64;
+/// Largest subscriber count of any stream (a station's: correlator, imager, recorder).
+const MAX_SUBSCRIBERS: usize = 4;
+/// Bytes of the frame header before each message.
+const FRAME: usize = 16;
+/// How long a publisher waits for a full subscriber before calling it hung.
+const SEND_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// Which stage a process runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StageKind {
+    /// One station's sample stream.
+    Station,
+    /// The correlator.
+    Correlator,
+    /// The calibrator.
+    Calibrator,
+    /// The imager (and the metrics).
+    Imager,
+    /// The recorder.
+    Recorder,
+}
+
+/// The command line of a stage process.
+#[derive(clap::Args, Debug)]
+pub struct StageArgs {
+    /// Which stage.
+    #[arg(long, value_enum)]
+    pub kind: StageKind,
+    /// Station index (for a station).
+    #[arg(long)]
+    pub index: Option<u16>,
+    /// The run's identifier (service names, file prefix).
+    #[arg(long)]
+    pub run_id: String,
+    /// The run's folder (config.toml in, header.json, run.mcap and the results out).
+    #[arg(long)]
+    pub dir: PathBuf,
+}
+
+impl StageArgs {
+    /// A name for messages.
+    pub fn describe(&self) -> String {
+        match (self.kind, self.index) {
+            (StageKind::Station, Some(i)) => format!("station {i}"),
+            (k, _) => format!("{k:?}").to_lowercase(),
+        }
+    }
+}
+
+/// Set when the orchestrator says `abort` or closes our standard input.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Whether this stage process was stopped by the orchestrator (it then exits quietly: the
+/// orchestrator reports the stage that caused the stop).
+pub fn was_stopped() -> bool {
+    STOP.load(Ordering::Relaxed)
+}
+
+fn stopped() -> Result<()> {
+    if STOP.load(Ordering::Relaxed) {
+        bail!("stopped by the orchestrator");
+    }
+    Ok(())
+}
+
+/// The orchestrator's commands, read on a thread; `abort` and end of input set [`STOP`].
+struct Control {
+    lines: Receiver<String>,
+}
+
+impl Control {
+    fn start() -> Self {
+        let (tx, rx) = unbounded();
+        std::thread::spawn(move || {
+            let stdin = std::io::stdin();
+            for line in stdin.lock().lines() {
+                let Ok(line) = line else { break };
+                if line.trim() == "abort" {
+                    break;
+                }
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+            STOP.store(true, Ordering::Relaxed);
+        });
+        Control { lines: rx }
+    }
+
+    fn expect(&self, command: &str) -> Result<()> {
+        loop {
+            match self.lines.recv_timeout(Duration::from_millis(100)) {
+                Ok(line) if line.trim() == command => return Ok(()),
+                Ok(line) => bail!("expected `{command}` from the orchestrator, got `{line}`"),
+                Err(RecvTimeoutError::Timeout) => stopped()?,
+                Err(RecvTimeoutError::Disconnected) => {
+                    bail!("the orchestrator went away before `{command}`")
+                }
+            }
+        }
+    }
+}
+
+fn say(line: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")?;
+    out.flush()?;
+    Ok(())
+}
+
+/// The per-run iceoryx2 configuration: its own file prefix.
+fn ipc_config(run_id: &str) -> Result<Config> {
+    let mut config = Config::default();
+    config.global.prefix = FileName::new(format!("aris_{run_id}_").as_bytes())
+        .map_err(|e| anyhow!("run id {run_id}: not usable as a file prefix: {e:?}"))?;
+    Ok(config)
+}
+
+fn service_name(run_id: &str, stream: Stream) -> String {
+    match stream {
+        Stream::Station(i) => format!("aris/{run_id}/station/{i}"),
+        Stream::Fringes => format!("aris/{run_id}/fringes"),
+        Stream::Solutions => format!("aris/{run_id}/solutions"),
+        Stream::Calibrated => format!("aris/{run_id}/calibrated"),
+    }
+}
+
+type Service =
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, [u8], ()>;
+
+/// One process's iceoryx2 node and the run's services.
+struct Ipc {
+    node: Node<ipc::Service>,
+    run_id: String,
+}
+
+impl Ipc {
+    fn new(run_id: &str) -> Result<Self> {
+        set_log_level(LogLevel::Error);
+        let node = NodeBuilder::new()
+            .config(&ipc_config(run_id)?)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .map_err(|e| anyhow!("creating the iceoryx2 node: {e:?}"))?;
+        Ok(Ipc {
+            node,
+            run_id: run_id.to_string(),
+        })
+    }
+
+    fn service(&self, stream: Stream) -> Result<Service> {
+        let name = service_name(&self.run_id, stream);
+        let service_name: ServiceName = name
+            .as_str()
+            .try_into()
+            .map_err(|e| anyhow!("service name {name}: {e:?}"))?;
+        self.node
+            .service_builder(&service_name)
+            .publish_subscribe::<[u8]>()
+            .enable_safe_overflow(false)
+            .subscriber_max_buffer_size(BUFFER)
+            .history_size(0)
+            .max_subscribers(MAX_SUBSCRIBERS)
+            .max_publishers(1)
+            .max_nodes(MAX_SUBSCRIBERS + 1)
+            .open_or_create()
+            .map_err(|e| anyhow!("opening the service {name}: {e:?}"))
+    }
+
+    fn publisher(&self, stream: Stream, max_bytes: usize) -> Result<Outbox> {
+        let service = self.service(stream)?;
+        let publisher = service
+            .publisher_builder()
+            .initial_max_slice_len(max_bytes)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+            .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
+                if STOP.load(Ordering::Relaxed) || info.elapsed_time > SEND_TIMEOUT {
+                    BackpressureAction::DiscardDataAndFail
+                } else {
+                    // A full subscriber: wait for it without spinning a core.
+                    if info.retries > 64 {
+                        std::thread::sleep(Duration::from_micros(100));
+                    } else {
+                        std::thread::yield_now();
+                    }
+                    BackpressureAction::Retry
+                }
+            })
+            .create()
+            .map_err(|e| anyhow!("creating the publisher of {stream:?}: {e:?}"))?;
+        Ok(Outbox {
+            publisher,
+            stream,
+            _service: service,
+        })
+    }
+
+    fn subscriber(&self, stream: Stream) -> Result<Inbox> {
+        let service = self.service(stream)?;
+        let subscriber = service
+            .subscriber_builder()
+            .buffer_size(BUFFER)
+            .create()
+            .map_err(|e| anyhow!("creating a subscriber of {stream:?}: {e:?}"))?;
+        subscriber
+            .update_connections()
+            .map_err(|e| anyhow!("connecting the subscriber of {stream:?}: {e:?}"))?;
+        Ok(Inbox {
+            subscriber,
+            stream,
+            next_seq: 0,
+            ended: false,
+            _service: service,
+        })
+    }
+}
+
+/// A stream's publisher.
+struct Outbox {
+    publisher: Publisher<ipc::Service, [u8], ()>,
+    stream: Stream,
+    _service: Service,
+}
+
+impl Outbox {
+    fn frame(&self, seq: u64, t_s: u32, end: bool, body: &[u8]) -> Result<()> {
+        let mut bytes = Vec::with_capacity(FRAME + body.len());
+        bytes.extend_from_slice(&seq.to_le_bytes());
+        bytes.extend_from_slice(&t_s.to_le_bytes());
+        bytes.extend_from_slice(&u32::from(end).to_le_bytes());
+        bytes.extend_from_slice(body);
+        let sample = self
+            .publisher
+            .loan_slice_uninit(bytes.len())
+            .map_err(|e| anyhow!("{:?}: no shared memory for a sample: {e:?}", self.stream))?;
+        let sample = sample.write_from_slice(&bytes);
+        sample.send().map_err(|e| {
+            if STOP.load(Ordering::Relaxed) {
+                anyhow!("stopped by the orchestrator")
+            } else {
+                anyhow!(
+                    "{:?}: a subscriber stopped taking samples: {e:?}",
+                    self.stream
+                )
+            }
+        })?;
+        Ok(())
+    }
+
+    fn send<T: StreamMessage>(&self, message: &T) -> Result<()> {
+        let e = Emitted::of(self.stream, message);
+        self.frame(e.seq, e.t_s, false, &e.bytes)
+    }
+
+    fn end(&self) -> Result<()> {
+        self.frame(u64::MAX, 0, true, &[])
+    }
+}
+
+/// One received message.
+struct Frame {
+    seq: u64,
+    t_s: u32,
+    bytes: Vec<u8>,
+}
+
+/// A stream's subscriber, checking the sequence.
+struct Inbox {
+    subscriber: Subscriber<ipc::Service, [u8], ()>,
+    stream: Stream,
+    next_seq: u64,
+    ended: bool,
+    _service: Service,
+}
+
+impl Inbox {
+    /// The next message if one is there; `None` also after the end of the stream.
+    fn try_recv(&mut self) -> Result<Option<Frame>> {
+        if self.ended {
+            return Ok(None);
+        }
+        let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|e| anyhow!("{:?}: receiving: {e:?}", self.stream))?
+        else {
+            return Ok(None);
+        };
+        let p = sample.payload();
+        if p.len() < FRAME {
+            bail!(
+                "{:?}: a sample of {} bytes has no frame header",
+                self.stream,
+                p.len()
+            );
+        }
+        let word = |a: usize, b: usize| {
+            p[a..b]
+                .iter()
+                .rev()
+                .fold(0u64, |v, &x| (v << 8) | u64::from(x))
+        };
+        let (seq, t_s, end) = (word(0, 8), word(8, 12) as u32, word(12, 16) != 0);
+        if end {
+            self.ended = true;
+            return Ok(None);
+        }
+        if seq != self.next_seq {
+            bail!(
+                "{:?}: sequence gap: expected {} got {seq}",
+                self.stream,
+                self.next_seq
+            );
+        }
+        self.next_seq += 1;
+        Ok(Some(Frame {
+            seq,
+            t_s,
+            bytes: p[FRAME..].to_vec(),
+        }))
+    }
+
+    /// Wait for the next message; `None` at the end of the stream.
+    fn recv(&mut self) -> Result<Option<Frame>> {
+        let mut idle = 0u32;
+        loop {
+            if let Some(f) = self.try_recv()? {
+                return Ok(Some(f));
+            }
+            if self.ended {
+                return Ok(None);
+            }
+            stopped()?;
+            pause(&mut idle);
+        }
+    }
+
+    fn recv_message<T: StreamMessage>(&mut self) -> Result<Option<T>> {
+        match self.recv()? {
+            Some(f) => Ok(Some(
+                decode(&f.bytes).map_err(|e| anyhow!("{:?}: {e}", self.stream))?,
+            )),
+            None => Ok(None),
+        }
+    }
+}
+
+/// Back off while nothing arrives: yield first, then sleep up to a millisecond.
+fn pause(idle: &mut u32) {
+    *idle += 1;
+    if *idle < 16 {
+        std::thread::yield_now();
+    } else {
+        std::thread::sleep(Duration::from_micros(u64::from((*idle).min(1000))));
+    }
+}
+
+fn load_settings(dir: &Path) -> Result<(Settings, String)> {
+    let path = dir.join("config.toml");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    config::load_text(&text, &path.display().to_string())
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+fn load_header(dir: &Path) -> Result<RunHeader> {
+    let path = dir.join("header.json");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+}
+
+fn n_stations(s: &Settings) -> usize {
+    s.ground_stations.len() + s.space.len()
+}
+
+/// Fault injection for the fault tests: `ARIS_TEST_FAULT=<stage>:<exit|hang|slow>:<t>`
+/// (e.g. `calibrator:hang:600`) makes that stage exit with an error, stop forever (ignoring
+/// the orchestrator), or sleep a millisecond per message, from second `t` on.
+struct Fault {
+    action: Option<(String, u32)>,
+}
+
+impl Fault {
+    fn from_env(stage: &str) -> Self {
+        let action = std::env::var("ARIS_TEST_FAULT").ok().and_then(|v| {
+            let mut parts = v.split(':');
+            let (who, what, t) = (parts.next()?, parts.next()?, parts.next()?.parse().ok()?);
+            (who == stage).then(|| (what.to_string(), t))
+        });
+        Fault { action }
+    }
+
+    fn at(&self, t_s: u32) {
+        let Some((what, from)) = &self.action else {
+            return;
+        };
+        if t_s < *from {
+            return;
+        }
+        match what.as_str() {
+            "exit" => {
+                eprintln!("aris stage: injected failure at {t_s} s");
+                std::process::exit(3);
+            }
+            "hang" => loop {
+                std::thread::sleep(Duration::from_secs(1));
+            },
+            "slow" => std::thread::sleep(Duration::from_millis(1)),
+            _ => {}
+        }
+    }
+}
+
+/// Report progress every 600 s of a stream.
+struct Progress {
+    next: u32,
+}
+
+impl Progress {
+    fn at(&mut self, t_s: u32) -> Result<()> {
+        if t_s >= self.next {
+            say(&format!("progress {t_s}"))?;
+            self.next = t_s + 600;
+        }
+        Ok(())
+    }
+}
+
+/// What a station process reports when it is ready.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StationReady {
+    info: StationInfo,
+    draws: Vec<StaticDraw>,
+    shared: Vec<StaticDraw>,
+}
+
+/// Run one stage process (`aris stage ...`).
+pub fn run_stage(args: &StageArgs) -> Result<()> {
+    let control = Control::start();
+    let (s, _) = load_settings(&args.dir)?;
+    let ipc = Ipc::new(&args.run_id)?;
+    let n = n_stations(&s);
+    let fault = Fault::from_env(&args.describe());
+    let mut progress = Progress { next: 0 };
+    match args.kind {
+        StageKind::Station => {
+            let index = args
+                .index
+                .ok_or_else(|| anyhow!("a station stage needs --index"))?;
+            let plan = stations::array::ArrayPlan::new(&crate::pipeline::array_config(&s))?;
+            let station = plan.station(usize::from(index))?;
+            let out = ipc.publisher(Stream::Station(index), 1024)?;
+            say(&format!(
+                "ready {}",
+                serde_json::to_string(&StationReady {
+                    info: station.info(),
+                    draws: station.static_draws(),
+                    shared: plan.static_draws(),
+                })?
+            ))?;
+            control.expect("subscribe")?;
+            say("subscribed")?;
+            control.expect("go")?;
+            for t in 0..s.duration_s {
+                fault.at(t);
+                progress.at(t)?;
+                out.send(&station.sample(t))?;
+            }
+            out.end()?;
+        }
+        StageKind::Correlator => {
+            let out = ipc.publisher(Stream::Fringes, 64 * 1024)?;
+            say("ready")?;
+            control.expect("subscribe")?;
+            let mut inputs = (0..n as u16)
+                .map(|i| ipc.subscriber(Stream::Station(i)))
+                .collect::<Result<Vec<_>>>()?;
+            say("subscribed")?;
+            control.expect("go")?;
+            let mut correlator = CorrelatorStage::new(&s, n)?;
+            for t in 0..s.duration_s {
+                fault.at(t);
+                progress.at(t)?;
+                let mut second = Vec::with_capacity(n);
+                for inbox in &mut inputs {
+                    let sample: StationSample = inbox.recv_message()?.ok_or_else(|| {
+                        anyhow!(
+                            "station {:?} ended at {t} s of {}",
+                            inbox.stream,
+                            s.duration_s
+                        )
+                    })?;
+                    second.push(sample);
+                }
+                out.send(&correlator.second(t, second)?)?;
+            }
+            for inbox in &mut inputs {
+                if inbox.recv()?.is_some() {
+                    bail!("{:?} sent more than {} s", inbox.stream, s.duration_s);
+                }
+            }
+            correlator.finish()?;
+            out.end()?;
+        }
+        StageKind::Calibrator => {
+            let solutions = ipc.publisher(Stream::Solutions, 16 * 1024)?;
+            let calibrated = ipc.publisher(Stream::Calibrated, 64 * 1024)?;
+            say("ready")?;
+            control.expect("subscribe")?;
+            let mut input = ipc.subscriber(Stream::Fringes)?;
+            say("subscribed")?;
+            control.expect("go")?;
+            let mut calibrator = CalibratorStage::new(&s);
+            while let Some(batch) = input.recv_message::<FringeBatch>()? {
+                fault.at(batch.t_s);
+                progress.at(batch.t_s)?;
+                let (a, b) = calibrator.batch(batch)?;
+                solutions.send(&a)?;
+                calibrated.send(&b)?;
+            }
+            let (a, b) = calibrator.finish(s.duration_s);
+            solutions.send(&a)?;
+            calibrated.send(&b)?;
+            solutions.end()?;
+            calibrated.end()?;
+        }
+        StageKind::Imager => {
+            say("ready")?;
+            control.expect("subscribe")?;
+            let header = load_header(&args.dir)?;
+            let mut inputs: Vec<Inbox> = Stream::all(n)
+                .into_iter()
+                .filter(|st| *st != Stream::Solutions)
+                .map(|st| ipc.subscriber(st))
+                .collect::<Result<_>>()?;
+            say("subscribed")?;
+            control.expect("go")?;
+            let t0 = Instant::now();
+            let mut taps = Taps::new(&s, &header)?;
+            let mut idle = 0;
+            while inputs.iter().any(|i| !i.ended) {
+                let mut got = false;
+                for inbox in &mut inputs {
+                    // Take what is there, a bounded number per turn, so no stream starves.
+                    for _ in 0..BUFFER {
+                        let Some(f) = inbox.try_recv()? else { break };
+                        got = true;
+                        fault.at(f.t_s);
+                        let err = |e| anyhow!("{:?}: {e}", inbox.stream);
+                        match inbox.stream {
+                            Stream::Station(_) => taps
+                                .samples
+                                .add(&decode::<StationSample>(&f.bytes).map_err(err)?),
+                            Stream::Fringes => taps
+                                .fringes
+                                .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?),
+                            Stream::Calibrated => {
+                                let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
+                                progress.at(b.t_s)?;
+                                taps.imaging.add(&b);
+                            }
+                            Stream::Solutions => {}
+                        }
+                    }
+                }
+                if got {
+                    idle = 0;
+                } else {
+                    stopped()?;
+                    pause(&mut idle);
+                }
+            }
+            let mut timing = BTreeMap::new();
+            timing.insert("stream_s", t0.elapsed().as_secs_f64());
+            let result = taps.finish(&s, header, timing)?;
+            crate::output::write_results(&args.dir, &s, &result)?;
+            std::fs::write(
+                args.dir.join("summary.txt"),
+                crate::report::summary_text(&s, &result),
+            )?;
+        }
+        StageKind::Recorder => {
+            say("ready")?;
+            control.expect("subscribe")?;
+            let header = load_header(&args.dir)?;
+            let mut inputs: Vec<Inbox> = Stream::all(n)
+                .into_iter()
+                .map(|st| ipc.subscriber(st))
+                .collect::<Result<_>>()?;
+            say("subscribed")?;
+            control.expect("go")?;
+            let mut session = RecordingSession::create(
+                &args.dir.join(RECORDING),
+                &header,
+                crate::pipeline::epoch_unix_ns(&s)?,
+            )?;
+            let mut idle = 0;
+            let outcome = (|| -> Result<()> {
+                while inputs.iter().any(|i| !i.ended) {
+                    let mut got = false;
+                    for inbox in &mut inputs {
+                        for _ in 0..BUFFER {
+                            let Some(f) = inbox.try_recv()? else { break };
+                            got = true;
+                            fault.at(f.t_s);
+                            session.write(&Emitted {
+                                stream: inbox.stream,
+                                seq: f.seq,
+                                t_s: f.t_s,
+                                bytes: f.bytes,
+                            })?;
+                        }
+                    }
+                    if got {
+                        idle = 0;
+                    } else {
+                        stopped()?;
+                        pause(&mut idle);
+                    }
+                }
+                Ok(())
+            })();
+            // Close the file in every case: what was recorded stays readable.
+            session.finish(outcome.is_ok())?;
+            outcome?;
+        }
+    }
+    say("done")?;
+    Ok(())
+}
+
+/// A running stage process.
+struct StageProcess {
+    name: String,
+    child: Child,
+    stdin: Option<ChildStdin>,
+    done: bool,
+}
+
+impl StageProcess {
+    fn tell(&mut self, line: &str) {
+        if let Some(stdin) = self.stdin.as_mut()
+            && (writeln!(stdin, "{line}").is_err() || stdin.flush().is_err())
+        {
+            self.stdin = None;
+        }
+    }
+}
+
+/// What a stage said, or that its output ended.
+enum Said {
+    Line(usize, String),
+    Closed(usize),
+}
+
+/// How long the orchestrator waits without progress before it calls a stage hung (the
+/// `ARIS_STAGE_TIMEOUT_S` environment variable overrides it).
+fn stage_timeout() -> Duration {
+    std::env::var("ARIS_STAGE_TIMEOUT_S")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| *v > 0.0)
+        .map_or(Duration::from_secs(120), Duration::from_secs_f64)
+}
+
+/// Remove the shared-memory resources of this run's dead nodes.
+pub fn cleanup_dead_nodes(run_id: &str) -> Result<usize> {
+    let config = ipc_config(run_id)?;
+    let mut removed = 0;
+    Node::<ipc::Service>::list(&config, |state| {
+        if let NodeState::<ipc::Service>::Dead(view) = state
+            && view.try_remove_stale_resources().is_ok()
+        {
+            removed += 1;
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| anyhow!("listing iceoryx2 nodes: {e:?}"))?;
+    Ok(removed)
+}
+
+/// Remove what is left of this run's iceoryx2 files (its per-run prefix) once every stage
+/// process has exited: the shared-memory segments in /dev/shm and the files under the
+/// iceoryx2 root folder. Returns how many were removed.
+pub fn remove_run_files(run_id: &str) -> usize {
+    let prefix = format!("aris_{run_id}_");
+    let mut removed = 0;
+    let mut folders = vec![PathBuf::from("/dev/shm")];
+    let root = PathBuf::from(Config::default().global.root_path().to_string());
+    for sub in ["", "services", "nodes"] {
+        folders.push(root.join(sub));
+    }
+    for folder in folders {
+        let Ok(entries) = std::fs::read_dir(&folder) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            if entry.file_name().to_string_lossy().starts_with(&prefix) {
+                let path = entry.path();
+                let gone = if path.is_dir() {
+                    std::fs::remove_dir_all(&path)
+                } else {
+                    std::fs::remove_file(&path)
+                };
+                if gone.is_ok() {
+                    removed += 1;
+                }
+            }
+        }
+    }
+    removed
+}
+
+/// `aris run --live`: start, watch and finish every stage process; the summary text.
+pub fn run_live(s: &Settings, config_toml: &str, out: &Path, progress: bool) -> Result<String> {
+    let staging = crate::output::Staging::begin(out)?;
+    let dir = staging.dir().to_path_buf();
+    std::fs::write(dir.join("config.toml"), config_toml)?;
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let run_id = format!("{}x{nanos:x}", std::process::id());
+    let exe = std::env::current_exe().context("finding the aris executable")?;
+    let n = n_stations(s);
+    let mut kinds: Vec<(StageKind, Option<u16>, String)> = (0..n as u16)
+        .map(|i| {
+            let code = s
+                .ground_stations
+                .get(usize::from(i))
+                .cloned()
+                .or_else(|| {
+                    s.space
+                        .get(usize::from(i) - s.ground_stations.len())
+                        .map(|sp| sp.code.clone())
+                })
+                .unwrap_or_default();
+            (StageKind::Station, Some(i), format!("station {i} ({code})"))
+        })
+        .collect();
+    kinds.push((StageKind::Correlator, None, "correlator".into()));
+    kinds.push((StageKind::Calibrator, None, "calibrator".into()));
+    kinds.push((StageKind::Imager, None, "imager".into()));
+    kinds.push((StageKind::Recorder, None, "recorder".into()));
+
+    let (tx, rx) = unbounded::<Said>();
+    let mut procs: Vec<StageProcess> = Vec::new();
+    let spawned = (|| -> Result<()> {
+        for (k, (kind, index, name)) in kinds.iter().enumerate() {
+            let mut cmd = Command::new(&exe);
+            cmd.arg("stage")
+                .arg("--kind")
+                .arg(format!("{kind:?}").to_lowercase())
+                .arg("--run-id")
+                .arg(&run_id)
+                .arg("--dir")
+                .arg(&dir)
+                .stdin(Stdio::piped())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::inherit());
+            if let Some(i) = index {
+                cmd.arg("--index").arg(i.to_string());
+            }
+            let mut child = cmd
+                .spawn()
+                .with_context(|| format!("starting the {name} process"))?;
+            let stdout = child
+                .stdout
+                .take()
+                .ok_or_else(|| anyhow!("no stdout of {name}"))?;
+            let tx = tx.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(stdout).lines() {
+                    let Ok(line) = line else { break };
+                    if tx.send(Said::Line(k, line)).is_err() {
+                        return;
+                    }
+                }
+                let _ = tx.send(Said::Closed(k));
+            });
+            procs.push(StageProcess {
+                name: name.clone(),
+                stdin: child.stdin.take(),
+                child,
+                done: false,
+            });
+        }
+        Ok(())
+    })();
+    drop(tx);
+    let bar = crate::pipeline::progress_bar(s.duration_s, progress);
+    let outcome = spawned.and_then(|()| orchestrate(s, config_toml, &dir, &mut procs, &rx, &bar));
+    bar.finish_and_clear();
+    match outcome {
+        Ok(()) => {
+            for p in &mut procs {
+                let status = p.child.wait()?;
+                if !status.success() {
+                    bail!("the {} process exited with {status}", p.name);
+                }
+            }
+            cleanup_dead_nodes(&run_id)?;
+            remove_run_files(&run_id);
+            let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap_or_default();
+            std::fs::remove_file(dir.join("summary.txt")).ok();
+            std::fs::remove_file(dir.join("header.json")).ok();
+            staging.commit()?;
+            Ok(summary)
+        }
+        Err(e) => {
+            for p in &mut procs {
+                p.tell("abort");
+                p.stdin = None;
+            }
+            let deadline = Instant::now() + Duration::from_secs(3);
+            for p in &mut procs {
+                while Instant::now() < deadline && matches!(p.child.try_wait(), Ok(None)) {
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+                if matches!(p.child.try_wait(), Ok(None)) {
+                    p.child.kill().ok();
+                }
+                p.child.wait().ok();
+            }
+            cleanup_dead_nodes(&run_id).ok();
+            remove_run_files(&run_id);
+            let recording = dir.join(RECORDING);
+            let kept = out.with_file_name(format!(
+                "{}.failed.mcap",
+                out.file_name()
+                    .map_or("run".into(), |n| n.to_string_lossy().into_owned())
+            ));
+            let note = if recording.exists() && std::fs::rename(&recording, &kept).is_ok() {
+                format!("; what was recorded until then is in {}", kept.display())
+            } else {
+                String::new()
+            };
+            Err(anyhow!("live run failed: {e:#}{note}"))
+        }
+    }
+}
+
+/// The handshake, then watch the run to its end.
+fn orchestrate(
+    s: &Settings,
+    config_toml: &str,
+    dir: &Path,
+    procs: &mut [StageProcess],
+    rx: &Receiver<Said>,
+    bar: &indicatif::ProgressBar,
+) -> Result<()> {
+    let timeout = stage_timeout();
+    let n = n_stations(s);
+    let mut ready: BTreeMap<usize, Option<StationReady>> = BTreeMap::new();
+    let mut subscribed = 0usize;
+    let mut done = 0usize;
+    let mut phase = 0; // 0 ready, 1 subscribed, 2 streaming
+    let mut last: Vec<Option<u64>> = vec![None; procs.len()];
+    let imager = procs.len() - 2;
+    loop {
+        let said = match rx.recv_timeout(timeout) {
+            Ok(x) => x,
+            Err(RecvTimeoutError::Timeout) => {
+                let waiting: Vec<String> = match phase {
+                    0 => procs
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| !ready.contains_key(k))
+                        .map(|(_, p)| p.name.clone())
+                        .collect(),
+                    _ => procs
+                        .iter()
+                        .zip(&last)
+                        .filter(|(p, _)| !p.done)
+                        .map(|(p, t)| match t {
+                            Some(t) => format!("{} at {t} s", p.name),
+                            None => format!("{} not started", p.name),
+                        })
+                        .collect(),
+                };
+                bail!(
+                    "no progress for {:.0} s: a stage hangs (still running: {})",
+                    timeout.as_secs_f64(),
+                    waiting.join(", ")
+                );
+            }
+            Err(RecvTimeoutError::Disconnected) => bail!("every stage process is gone"),
+        };
+        match said {
+            Said::Closed(k) => {
+                if !procs[k].done {
+                    let status = procs[k].child.wait()?;
+                    bail!("the {} process died ({status})", procs[k].name);
+                }
+            }
+            Said::Line(k, line) => {
+                let (word, rest) = line.split_once(' ').unwrap_or((line.as_str(), ""));
+                match word {
+                    "ready" => {
+                        let info = if k < n {
+                            Some(serde_json::from_str::<StationReady>(rest).with_context(|| {
+                                format!("the {} process sent a bad ready line", procs[k].name)
+                            })?)
+                        } else {
+                            None
+                        };
+                        ready.insert(k, info);
+                        if ready.len() == procs.len() {
+                            let mut infos = Vec::new();
+                            let mut draws = Vec::new();
+                            let mut shared = Vec::new();
+                            for r in ready.values_mut().filter_map(Option::take) {
+                                infos.push(r.info);
+                                draws.extend(r.draws);
+                                shared = r.shared;
+                            }
+                            let header = crate::pipeline::run_header(
+                                s,
+                                config_toml,
+                                infos,
+                                shared.into_iter().chain(draws).collect(),
+                            );
+                            std::fs::write(
+                                dir.join("header.json"),
+                                serde_json::to_string(&header)?,
+                            )?;
+                            phase = 1;
+                            for p in procs.iter_mut() {
+                                p.tell("subscribe");
+                            }
+                        }
+                    }
+                    "subscribed" => {
+                        subscribed += 1;
+                        if subscribed == procs.len() {
+                            phase = 2;
+                            for p in procs.iter_mut() {
+                                p.tell("go");
+                            }
+                        }
+                    }
+                    "progress" => {
+                        if let Ok(t) = rest.trim().parse::<u64>() {
+                            last[k] = Some(t);
+                            if k == imager {
+                                bar.set_position(t);
+                            }
+                        }
+                    }
+                    "done" => {
+                        procs[k].done = true;
+                        done += 1;
+                        if done == procs.len() {
+                            return Ok(());
+                        }
+                    }
+                    _ => bail!(
+                        "the {} process said something unexpected: {line}",
+                        procs[k].name
+                    ),
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,517 @@
+//! `aris replay` and `aris inspect`: re-run the later stages of a recorded run, verify them
+//! message by message against the recording, and describe or plot a recording.
+
+use std::collections::BTreeMap;
+use std::hash::{Hash, Hasher};
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, bail};
+use crossbeam_channel::bounded;
+use plotters::prelude::*;
+
+use recordings::recording::{ScanReport, read_file, scan};
+use recordings::wire::{CalibratedBatch, FringeBatch, decode};
+use recordings::{RunHeader, StationSample};
+
+use crate::config::Settings;
+use crate::pipeline::{Feed, Recorded, RunResult};
+use crate::stages::{Emitted, Stream};
+
+/// The first stage a replay re-runs: everything after it runs again on its recorded input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum FromStage {
+    /// Re-run the correlator, calibrator and imager on the recorded station streams.
+    Correlator,
+    /// Re-run the calibrator and imager on the recorded fringes.
+    Calibrator,
+    /// Re-run the imager on the recorded phase-referenced fringes.
+    Imager,
+}
+
+/// The streams a replay from `from` produces again (and so can verify).
+fn produced(from: FromStage) -> &'static [Stream] {
+    match from {
+        FromStage::Correlator => &[Stream::Fringes, Stream::Solutions, Stream::Calibrated],
+        FromStage::Calibrator => &[Stream::Solutions, Stream::Calibrated],
+        FromStage::Imager => &[],
+    }
+}
+
+/// The run header of a recording, read without decompressing its chunks.
+pub fn read_header(bytes: &[u8], path: &str) -> Result<RunHeader> {
+    let reader = mcap::read::LinearReader::new_with_options(
+        bytes,
+        enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic),
+    )
+    .map_err(|e| anyhow!("{path}: not an MCAP file: {e}"))?;
+    for record in reader {
+        match record {
+            Ok(mcap::records::Record::Metadata(m))
+                if m.name == recordings::recording::HEADER_METADATA =>
+            {
+                let json = m
+                    .metadata
+                    .get("json")
+                    .ok_or_else(|| anyhow!("{path}: the run header has no json entry"))?;
+                return serde_json::from_str(json)
+                    .map_err(|e| anyhow!("{path}: the run header is damaged: {e}"));
+            }
+            Ok(_) => {}
+            Err(e) => bail!("{path}: damaged before its run header: {e}"),
+        }
+    }
+    bail!("{path}: not an aris recording (no run header)")
+}
+
+fn stream_of(header: &RunHeader, topic: &str) -> Option<Stream> {
+    Stream::all(header.stations.len())
+        .into_iter()
+        .find(|s| s.topic(header) == topic)
+}
+
+fn hash(bytes: &[u8]) -> u64 {
+    let mut h = std::hash::DefaultHasher::new();
+    bytes.hash(&mut h);
+    h.finish()
+}
+
+/// A recording loaded for replay.
+pub struct Loaded {
+    /// The run header.
+    pub header: RunHeader,
+    /// The run's settings, from the header's configuration.
+    pub settings: Settings,
+    /// What the reader found (extent, damage).
+    pub report: ScanReport,
+    /// The recorded inputs of the replayed stages.
+    pub recorded: Recorded,
+    /// Hashes of the recorded messages of the streams the replay produces again.
+    expected: BTreeMap<Stream, Vec<u64>>,
+}
+
+/// Load the inputs of a replay from `from`. A damaged or incomplete recording is an error
+/// unless `readable_part`, in which case the observation is cut to the seconds every
+/// needed stream holds.
+pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded> {
+    let name = path.display().to_string();
+    let bytes = read_file(path)?;
+    let header = read_header(&bytes, &name)?;
+    let (mut settings, _) = crate::config::load_text(&header.config_toml, &name)
+        .map_err(|e| anyhow!("{name}: the recorded configuration is not valid: {e}"))?;
+    let n = header.stations.len();
+    let mut samples: Vec<Vec<StationSample>> = vec![Vec::new(); n];
+    let mut fringes: Vec<FringeBatch> = Vec::new();
+    let mut calibrated: Vec<CalibratedBatch> = Vec::new();
+    let mut expected: BTreeMap<Stream, Vec<u64>> = BTreeMap::new();
+    let mut problem: Option<String> = None;
+    let verify = produced(from);
+    let report = scan(&bytes, |m| {
+        if problem.is_some() {
+            return;
+        }
+        let Some(stream) = stream_of(&header, m.topic) else {
+            return;
+        };
+        if verify.contains(&stream) {
+            expected.entry(stream).or_default().push(hash(m.data));
+        }
+        let result: Result<()> = (|| {
+            match stream {
+                Stream::Station(i) => {
+                    let s: StationSample = decode(m.data)?;
+                    let list = &mut samples[usize::from(i)];
+                    if s.seq != list.len() as u64 || s.station != i {
+                        bail!(
+                            "expected sample {} of station {i}, found {} of station {}",
+                            list.len(),
+                            s.seq,
+                            s.station
+                        );
+                    }
+                    list.push(s);
+                }
+                Stream::Fringes if from >= FromStage::Calibrator => {
+                    let b: FringeBatch = decode(m.data)?;
+                    if b.seq != fringes.len() as u64 {
+                        bail!("expected batch {}, found {}", fringes.len(), b.seq);
+                    }
+                    fringes.push(b);
+                }
+                Stream::Calibrated if from == FromStage::Imager => {
+                    let b: CalibratedBatch = decode(m.data)?;
+                    if b.seq != calibrated.len() as u64 {
+                        bail!("expected batch {}, found {}", calibrated.len(), b.seq);
+                    }
+                    calibrated.push(b);
+                }
+                _ => {}
+            }
+            Ok(())
+        })();
+        if let Err(e) = result {
+            problem = Some(format!("{} message {}: {e}", m.topic, m.sequence));
+        }
+    });
+    if let Some(p) = problem {
+        bail!("{name}: {p}");
+    }
+    if let Some(damage) = &report.damage {
+        if !readable_part {
+            bail!(
+                "{name}: {damage}; {} (use --readable-part to replay what is readable)",
+                report.readable_extent()
+            );
+        }
+        eprintln!(
+            "aris: {name}: {damage}; replaying the readable part: {}",
+            report.readable_extent()
+        );
+    }
+    // Every needed stream must cover the replayed seconds.
+    let mut seconds = samples.iter().map(Vec::len).min().unwrap_or(0);
+    if from >= FromStage::Calibrator {
+        seconds = seconds.min(fringes.len());
+    }
+    let full = header.duration_s as usize;
+    if seconds < full {
+        if !readable_part {
+            bail!(
+                "{name}: the recording holds {seconds} of the {full} s of the observation (use --readable-part)"
+            );
+        }
+        if seconds == 0 {
+            bail!("{name}: no whole second of the needed streams is readable");
+        }
+    }
+    let seconds = seconds.min(full);
+    settings.duration_s = seconds as u32;
+    let mut per_second: Vec<Vec<StationSample>> = vec![Vec::with_capacity(n); seconds];
+    for list in samples {
+        for (t, s) in list.into_iter().take(seconds).enumerate() {
+            per_second[t].push(s);
+        }
+    }
+    let cut = seconds < full;
+    fringes.truncate(seconds);
+    if cut {
+        // Calibrated batches of a cut run cannot be trusted past the cut: re-image only what
+        // the recording holds for whole seconds.
+        calibrated.retain(|b| (b.t_s as usize) < seconds);
+    }
+    Ok(Loaded {
+        header,
+        settings,
+        report,
+        recorded: Recorded {
+            samples: per_second,
+            fringes: (from >= FromStage::Calibrator).then_some(fringes),
+            calibrated: (from == FromStage::Imager).then_some(calibrated),
+        },
+        expected,
+    })
+}
+
+/// The first difference between a replay and its recording.
+#[derive(Debug)]
+pub struct Mismatch {
+    /// Which stream.
+    pub topic: String,
+    /// Which message.
+    pub seq: u64,
+    /// Its second.
+    pub t_s: u32,
+    /// What differs.
+    pub detail: String,
+}
+
+/// The outcome of a replay.
+pub struct Replayed {
+    /// The run's results.
+    pub result: RunResult,
+    /// The settings the run used.
+    pub settings: Settings,
+    /// Messages compared per topic (with `verify`).
+    pub compared: BTreeMap<String, u64>,
+    /// The first difference, if any (with `verify`).
+    pub mismatch: Option<Mismatch>,
+}
+
+/// Replay `loaded` from its stage; with `verify`, compare every message the replay produces
+/// with the recorded one.
+pub fn replay(loaded: Loaded, verify: bool, progress: bool) -> Result<Replayed> {
+    let Loaded {
+        header,
+        settings,
+        recorded,
+        expected,
+        ..
+    } = loaded;
+    let cut = settings.duration_s != header.duration_s;
+    let (tx, rx) = bounded::<Emitted>(1024);
+    let names: BTreeMap<Stream, String> = Stream::all(header.stations.len())
+        .into_iter()
+        .map(|s| (s, s.topic(&header)))
+        .collect();
+    let checker = std::thread::spawn(move || {
+        let mut compared: BTreeMap<Stream, u64> = BTreeMap::new();
+        let mut first: Option<(Stream, u64, u32, Vec<u8>)> = None;
+        for m in rx {
+            let n = compared.entry(m.stream).or_default();
+            *n += 1;
+            if first.is_none() {
+                let recorded = expected.get(&m.stream).and_then(|v| v.get(m.seq as usize));
+                if recorded != Some(&hash(&m.bytes)) {
+                    first = Some((m.stream, m.seq, m.t_s, m.bytes));
+                }
+            }
+        }
+        (compared, first, expected)
+    });
+    let sink = verify.then_some(tx);
+    let result = crate::pipeline::stream(
+        &settings,
+        header.clone(),
+        Feed::Replay(recorded),
+        sink,
+        progress,
+        BTreeMap::new(),
+    )?;
+    let (compared, first, expected) = checker
+        .join()
+        .map_err(|_| anyhow!("the verifier thread panicked"))?;
+    let mut mismatch = first.map(|(stream, seq, t_s, bytes)| Mismatch {
+        topic: names[&stream].clone(),
+        seq,
+        t_s,
+        detail: if expected
+            .get(&stream)
+            .is_some_and(|v| (seq as usize) < v.len())
+        {
+            format!(
+                "the replayed message differs from the recorded one ({} bytes replayed)",
+                bytes.len()
+            )
+        } else {
+            "the replay produced a message the recording does not have".into()
+        },
+    });
+    if verify && mismatch.is_none() && !cut {
+        for (stream, hashes) in &expected {
+            let n = compared.get(stream).copied().unwrap_or(0);
+            if n != hashes.len() as u64 {
+                mismatch = Some(Mismatch {
+                    topic: names[stream].clone(),
+                    seq: n,
+                    t_s: 0,
+                    detail: format!(
+                        "the recording has {} messages, the replay produced {n}",
+                        hashes.len()
+                    ),
+                });
+                break;
+            }
+        }
+    }
+    Ok(Replayed {
+        result,
+        settings,
+        compared: compared
+            .into_iter()
+            .map(|(s, n)| (names[&s].clone(), n))
+            .collect(),
+        mismatch,
+    })
+}
+
+/// `aris inspect`: channels, message counts, time range, run header, damage.
+pub fn inspect(path: &Path) -> Result<String> {
+    let name = path.display().to_string();
+    let bytes = read_file(path)?;
+    let report = scan(&bytes, |_| {});
+    let mut out = String::new();
+    use std::fmt::Write as _;
+    let _ = writeln!(out, "{name}: {} bytes", bytes.len());
+    match report.header(&name) {
+        Ok(h) => {
+            let _ = writeln!(
+                out,
+                "run: aris {}, seed {}, start {}, {} s, {} stations ({}), {} channel(s) from {:.3} GHz",
+                h.aris_version,
+                h.seed,
+                h.start_utc,
+                h.duration_s,
+                h.stations.len(),
+                h.stations
+                    .iter()
+                    .map(|s| s.code.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                h.channel_frequencies_hz.len(),
+                h.channel_frequencies_hz.first().copied().unwrap_or(0.0) / 1e9
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(out, "run header: {e}");
+        }
+    }
+    let _ = writeln!(
+        out,
+        "{:28} {:24} {:>9} {:>12} {:>12}",
+        "topic", "type", "messages", "first (s)", "last (s)"
+    );
+    let t0 = report
+        .topics
+        .values()
+        .map(|t| t.first_ns)
+        .min()
+        .unwrap_or(0);
+    for (topic, t) in &report.topics {
+        let _ = writeln!(
+            out,
+            "{:28} {:24} {:>9} {:>12.0} {:>12.0}",
+            topic,
+            t.type_name.trim_start_matches("aris/msg/"),
+            t.count,
+            (t.first_ns - t0) as f64 / 1e9,
+            (t.last_ns - t0) as f64 / 1e9
+        );
+    }
+    let _ = match &report.damage {
+        None if report.is_complete() => writeln!(out, "complete: every stream ended cleanly"),
+        None => writeln!(
+            out,
+            "INCOMPLETE: the end record does not match the messages"
+        ),
+        Some(d) => writeln!(out, "DAMAGED: {d}; {}", report.readable_extent()),
+    };
+    Ok(out)
+}
+
+/// The fields `aris inspect --plot /station/<CODE>/<field>` can draw (the target's line of
+/// sight), with their axis labels.
+pub const STATION_FIELDS: &[(&str, &str)] = &[
+    ("delay", "non-dispersive delay error (ps)"),
+    ("troposphere", "dynamic tropospheric delay (ps)"),
+    ("tec", "slant TEC error (TECU)"),
+    ("elevation", "elevation (deg)"),
+    ("sefd", "SEFD (Jy)"),
+];
+
+fn station_field(s: &StationSample, field: &str) -> Option<f64> {
+    let los = &s.los[0];
+    Some(match field {
+        "delay" => los.delay.nondispersive_s() * 1e12,
+        "troposphere" => los.delay.troposphere_dynamic_s * 1e12,
+        "tec" => los.delay.tec() / 1e16,
+        "elevation" => los.elevation_rad.to_degrees(),
+        "sefd" => los.sefd_jy,
+        _ => return None,
+    })
+}
+
+/// `aris inspect --plot /station/<CODE>/<field>`: a time series of one recorded field.
+pub fn plot_field(path: &Path, what: &str, out: &Path) -> Result<usize> {
+    let name = path.display().to_string();
+    let (topic, field) = what
+        .rsplit_once('/')
+        .filter(|(t, _)| t.starts_with("/station/"))
+        .ok_or_else(|| {
+            anyhow!(
+                "--plot {what}: expected /station/<CODE>/<field>, field one of {}",
+                field_names()
+            )
+        })?;
+    let label = STATION_FIELDS
+        .iter()
+        .find(|(f, _)| *f == field)
+        .map(|(_, l)| *l)
+        .ok_or_else(|| {
+            anyhow!(
+                "--plot {what}: unknown field {field}; one of {}",
+                field_names()
+            )
+        })?;
+    let bytes = read_file(path)?;
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    let mut bad = None;
+    let report = scan(&bytes, |m| {
+        if m.topic != topic || bad.is_some() {
+            return;
+        }
+        match decode::<StationSample>(m.data) {
+            Ok(s) => {
+                if s.data_flags().is_good()
+                    && let Some(v) = station_field(&s, field)
+                {
+                    points.push((f64::from(s.t_s) / 3600.0, v));
+                }
+            }
+            Err(e) => bad = Some(e.to_string()),
+        }
+    });
+    if let Some(e) = bad {
+        bail!("{name}: {topic}: {e}");
+    }
+    if !report.topics.contains_key(topic) {
+        bail!(
+            "{name}: no topic {topic}; the recording has {}",
+            report.topics.keys().cloned().collect::<Vec<_>>().join(", ")
+        );
+    }
+    if points.is_empty() {
+        bail!("{name}: {topic} has no unflagged sample to plot");
+    }
+    crate::plots::register_font();
+    let e = |x: &dyn std::fmt::Display| anyhow!("plotting: {x}");
+    let root = BitMapBackend::new(out, (1000, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let (lo, hi) = points
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let pad = ((hi - lo) * 0.05).max(1e-12);
+    let (t0, t1) = (
+        points[0].0,
+        points[points.len() - 1].0.max(points[0].0 + 1e-6),
+    );
+    let mut ch = ChartBuilder::on(&root)
+        .caption(
+            format!("{topic}: {label}, toward the target (on-source seconds)"),
+            ("sans-serif", 20),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+        .map_err(|x| e(&x))?;
+    ch.configure_mesh()
+        .x_desc("time since start (h)")
+        .y_desc(label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|x| e(&x))?;
+    ch.draw_series(points.iter().map(|p| Circle::new(*p, 1, BLUE.filled())))
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(points.len())
+}
+
+fn field_names() -> String {
+    STATION_FIELDS
+        .iter()
+        .map(|(f, _)| *f)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Load, replay and describe in one call (for tests and `aris replay`).
+pub fn replay_file(
+    path: &Path,
+    from: FromStage,
+    verify: bool,
+    readable_part: bool,
+    progress: bool,
+) -> Result<Replayed> {
+    let loaded =
+        load(path, from, readable_part).with_context(|| format!("replaying {}", path.display()))?;
+    replay(loaded, verify, progress)
+}

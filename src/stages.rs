@@ -1,0 +1,488 @@
+//! The stages as transport-agnostic transformers, and the taps that turn the streams into
+//! the run's metrics.
+//!
+//! Every transport — threads over crossbeam channels ([`crate::pipeline`]), processes over
+//! iceoryx2 ([`crate::live`]), a recording ([`crate::replay`]) — drives these same types in
+//! the same stream order, which is what makes their results bit-identical:
+//!
+//! ```text
+//! Vec<StationSample> (one second) --CorrelatorStage--> FringeBatch
+//! FringeBatch --CalibratorStage--> SolutionBatch + CalibratedBatch
+//! StationSample -> SampleTap; FringeBatch -> FringeTap; CalibratedBatch -> ImagingTap
+//! ```
+
+use std::collections::BTreeMap;
+
+use anyhow::{Context, Result};
+
+use calibrator::Calibrator;
+use correlator::Correlator;
+use imager::{Imager, ImagerConfig, Visibility, Weighting};
+use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch, StreamMessage, encode};
+use recordings::{RunHeader, SourceRole, StationKind, StationSample};
+
+use crate::config::Settings;
+use crate::pipeline::{
+    BaselinePhases, BaselineSeries, OrbitPoint, PhaseStats, RunResult, SeriesPoint, StationUsage,
+    UvPoint,
+};
+
+/// Sampling interval of the (u, v) coverage and orbit tracks kept for plots, s.
+const UV_SAMPLE_S: u32 = 30;
+
+/// The streams of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stream {
+    /// The 1-s samples of station `i`.
+    Station(u16),
+    /// The correlator's fringe batches.
+    Fringes,
+    /// The calibrator's solutions.
+    Solutions,
+    /// The phase-referenced target fringes.
+    Calibrated,
+}
+
+impl Stream {
+    /// The MCAP topic (and the iceoryx2 service suffix) of this stream.
+    pub fn topic(self, header: &RunHeader) -> String {
+        match self {
+            Stream::Station(i) => format!(
+                "/station/{}",
+                header
+                    .stations
+                    .get(usize::from(i))
+                    .map_or("?", |s| s.code.as_str())
+            ),
+            Stream::Fringes => "/correlator/fringes".into(),
+            Stream::Solutions => "/calibrator/solutions".into(),
+            Stream::Calibrated => "/calibrator/calibrated".into(),
+        }
+    }
+
+    /// Every stream of a run with `n_stations` stations, in recording order.
+    pub fn all(n_stations: usize) -> Vec<Stream> {
+        (0..n_stations as u16)
+            .map(Stream::Station)
+            .chain([Stream::Fringes, Stream::Solutions, Stream::Calibrated])
+            .collect()
+    }
+
+    /// The schema type name of the stream's messages.
+    pub fn type_name(self) -> &'static str {
+        match self {
+            Stream::Station(_) => StationSample::TYPE_NAME,
+            Stream::Fringes => FringeBatch::TYPE_NAME,
+            Stream::Solutions => SolutionBatch::TYPE_NAME,
+            Stream::Calibrated => CalibratedBatch::TYPE_NAME,
+        }
+    }
+}
+
+/// One encoded message on its way to a recorder or a verifier.
+#[derive(Debug)]
+pub struct Emitted {
+    /// Its stream.
+    pub stream: Stream,
+    /// Its sequence number.
+    pub seq: u64,
+    /// Its second.
+    pub t_s: u32,
+    /// The CDR bytes.
+    pub bytes: Vec<u8>,
+}
+
+impl Emitted {
+    /// Encode `message` for `stream`.
+    pub fn of<T: StreamMessage>(stream: Stream, message: &T) -> Emitted {
+        Emitted {
+            stream,
+            seq: message.seq(),
+            t_s: message.t_s(),
+            bytes: encode(message),
+        }
+    }
+}
+
+/// Where the stages' encoded messages go (a recorder or a verifier), if anywhere.
+pub type Sink = Option<crossbeam_channel::Sender<Emitted>>;
+
+/// Send `message` to the sink, if there is one. A closed sink is an error of the run.
+pub fn emit<T: StreamMessage>(sink: &Sink, stream: Stream, message: &T) -> Result<()> {
+    if let Some(tx) = sink {
+        tx.send(Emitted::of(stream, message))
+            .map_err(|_| anyhow::anyhow!("the recorder stopped before the end of the run"))?;
+    }
+    Ok(())
+}
+
+/// The correlator stage: one second of every station's samples in, one fringe batch out.
+pub struct CorrelatorStage {
+    correlator: Correlator,
+    seq: u64,
+}
+
+impl CorrelatorStage {
+    /// The correlator of the configured observation with `n_stations` stations.
+    pub fn new(s: &Settings, n_stations: usize) -> Result<Self> {
+        Ok(CorrelatorStage {
+            correlator: Correlator::new(crate::pipeline::correlator_config(s, n_stations))?,
+            seq: 0,
+        })
+    }
+
+    /// Correlate second `t_s`: `samples` holds every station's sample of that second in
+    /// station order (eqs 4-2, 4-3).
+    pub fn second(&mut self, t_s: u32, samples: Vec<StationSample>) -> Result<FringeBatch> {
+        let mut fringes = Vec::new();
+        for sample in samples {
+            fringes.extend(self.correlator.process(sample).context("correlator")?);
+        }
+        let batch = FringeBatch {
+            seq: self.seq,
+            t_s,
+            fringes,
+        };
+        self.seq += 1;
+        Ok(batch)
+    }
+
+    /// End of the station streams: every station must have sent every second.
+    pub fn finish(self) -> Result<()> {
+        self.correlator.finish().context("correlator")?;
+        Ok(())
+    }
+}
+
+/// The calibrator stage: fringe batches in; solutions and phase-referenced target fringes
+/// out (eqs 4-5, 4-6), one batch of each per input batch and one more at the end.
+pub struct CalibratorStage {
+    calibrator: Calibrator,
+    seq: u64,
+}
+
+impl CalibratorStage {
+    /// The calibrator of the configured switching schedule.
+    pub fn new(s: &Settings) -> Self {
+        CalibratorStage {
+            calibrator: Calibrator::new(s.schedule),
+            seq: 0,
+        }
+    }
+
+    fn batches(
+        &mut self,
+        t_s: u32,
+        out: calibrator::CalibratorOutput,
+    ) -> (SolutionBatch, CalibratedBatch) {
+        let seq = self.seq;
+        self.seq += 1;
+        (
+            SolutionBatch {
+                seq,
+                t_s,
+                solutions: out.solutions,
+            },
+            CalibratedBatch {
+                seq,
+                t_s,
+                fringes: out.calibrated,
+            },
+        )
+    }
+
+    /// Process one fringe batch.
+    pub fn batch(&mut self, batch: FringeBatch) -> Result<(SolutionBatch, CalibratedBatch)> {
+        let mut out = calibrator::CalibratorOutput::default();
+        for f in batch.fringes {
+            let o = self.calibrator.process(f).context("calibrator")?;
+            out.solutions.extend(o.solutions);
+            out.calibrated.extend(o.calibrated);
+        }
+        Ok(self.batches(batch.t_s, out))
+    }
+
+    /// End of the fringe stream: close the last scans; `t_s` is the observation length.
+    pub fn finish(&mut self, t_s: u32) -> (SolutionBatch, CalibratedBatch) {
+        let out = self.calibrator.finish();
+        self.batches(t_s, out)
+    }
+}
+
+/// Wrap a phase into (-pi, pi].
+fn wrap(phi: f64) -> f64 {
+    phi.sin().atan2(phi.cos())
+}
+
+/// Phase of the channel-averaged fringe relative to the model visibility, rad.
+fn residual_phase(vis: &[recordings::Complex], model: recordings::Complex) -> f64 {
+    let sum: recordings::Complex = vis.iter().sum();
+    (sum * model.conj()).arg()
+}
+
+fn is_space(header: &RunHeader) -> Vec<bool> {
+    header
+        .stations
+        .iter()
+        .map(|st| st.kind == StationKind::Space)
+        .collect()
+}
+
+/// The station-stream tap: on-source usage per station and the orbit tracks.
+pub struct SampleTap {
+    usage: Vec<StationUsage>,
+    tracks: Vec<OrbitPoint>,
+    space: Vec<bool>,
+    centre: (f64, f64),
+}
+
+impl SampleTap {
+    /// A tap for the run of `header`.
+    pub fn new(s: &Settings, header: &RunHeader) -> Self {
+        SampleTap {
+            usage: vec![StationUsage::default(); header.stations.len()],
+            tracks: Vec::new(),
+            space: is_space(header),
+            centre: s.pair_centre_rad,
+        }
+    }
+
+    /// Count one sample.
+    pub fn add(&mut self, sample: &StationSample) {
+        let i = usize::from(sample.station);
+        if let Some(u) = self.usage.get_mut(i) {
+            u.count(sample);
+        }
+        if sample.t_s.is_multiple_of(UV_SAMPLE_S) && self.space.get(i).copied().unwrap_or(false) {
+            let p = recordings::geometry::uvw(sample.position_gcrs_m, self.centre.0, self.centre.1);
+            self.tracks.push(OrbitPoint {
+                station: sample.station,
+                t_s: sample.t_s,
+                u_m: p[0],
+                v_m: p[1],
+                eclipse: sample.los[0]
+                    .flags
+                    .contains(recordings::Flags::EARTH_ECLIPSE),
+            });
+        }
+    }
+}
+
+/// The fringe-stream tap: target phase statistics before phase referencing, the series of
+/// the space baselines, and the (u, v) coverage.
+pub struct FringeTap {
+    before: BTreeMap<[u16; 2], BaselinePhases>,
+    series: BTreeMap<[u16; 2], BaselineSeries>,
+    uv: Vec<UvPoint>,
+    space: Vec<bool>,
+    nu0: f64,
+}
+
+impl FringeTap {
+    /// A tap for the run of `header`.
+    pub fn new(s: &Settings, header: &RunHeader) -> Self {
+        FringeTap {
+            before: BTreeMap::new(),
+            series: BTreeMap::new(),
+            uv: Vec::new(),
+            space: is_space(header),
+            nu0: s.sky_frequency_hz,
+        }
+    }
+
+    fn space_baseline(&self, b: [u16; 2]) -> bool {
+        b.iter()
+            .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false))
+    }
+
+    /// Count one batch.
+    pub fn add(&mut self, batch: &FringeBatch) {
+        for f in &batch.fringes {
+            let is_space = self.space_baseline(f.baseline);
+            let phase = residual_phase(&f.vis, f.model);
+            let error = wrap(correlator::error_phase_rad(
+                f.delay_error_s,
+                f.tec_error,
+                self.nu0,
+            ));
+            if f.t_s.is_multiple_of(UV_SAMPLE_S) {
+                self.uv.push(UvPoint {
+                    source: f.source,
+                    u_m: f.uvw_m[0],
+                    v_m: f.uvw_m[1],
+                    space: is_space,
+                });
+            }
+            if f.source == SourceRole::Target {
+                let p = self.before.entry(f.baseline).or_default();
+                p.fringe_before.add(phase);
+                p.error_before.add(error);
+            }
+            if is_space {
+                let entry = self.series.entry(f.baseline).or_default();
+                let point = SeriesPoint {
+                    t_s: f.t_s,
+                    fringe_rad: phase,
+                    error_rad: error,
+                };
+                match f.source {
+                    SourceRole::Target => entry.target_before.push(point),
+                    SourceRole::Calibrator => entry.calibrator.push(point),
+                }
+            }
+        }
+    }
+}
+
+/// The calibrated-stream tap: phase statistics after phase referencing, and the imager.
+pub struct ImagingTap {
+    after: BTreeMap<[u16; 2], (PhaseStats, PhaseStats)>,
+    after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>>,
+    uncalibrated: u64,
+    imager: Imager,
+    space: Vec<bool>,
+    nu0: f64,
+    to_lambda: f64,
+}
+
+impl ImagingTap {
+    /// A tap (and imager) for the run of `header`.
+    pub fn new(s: &Settings, header: &RunHeader) -> Result<Self> {
+        let imager = Imager::new(ImagerConfig {
+            pixels: s.imaging.pixels,
+            pixel_size_rad: s.imaging.pixel_size_rad,
+            clean_box_pixels: s.imaging.clean_box,
+            loop_gain: s.imaging.loop_gain,
+            max_iterations: s.imaging.max_iterations,
+            threshold_jy: None,
+            weighting: if s.imaging.uniform {
+                Weighting::Uniform
+            } else {
+                Weighting::Natural
+            },
+        })?;
+        Ok(ImagingTap {
+            after: BTreeMap::new(),
+            after_series: BTreeMap::new(),
+            uncalibrated: 0,
+            imager,
+            space: is_space(header),
+            nu0: s.sky_frequency_hz,
+            to_lambda: s.sky_frequency_hz / correlator::SPEED_OF_LIGHT_M_S,
+        })
+    }
+
+    /// Count and grid one batch.
+    pub fn add(&mut self, batch: &CalibratedBatch) {
+        for c in &batch.fringes {
+            if !c.flags.is_good() {
+                self.uncalibrated += 1;
+                continue;
+            }
+            let phase = residual_phase(&c.vis, c.model);
+            let a = self.after.entry(c.baseline).or_default();
+            let error = wrap(
+                correlator::error_phase_rad(c.delay_error_s, c.tec_error, self.nu0)
+                    - c.phase_cal_rad,
+            );
+            a.0.add(phase);
+            a.1.add(error);
+            if c.baseline
+                .iter()
+                .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false))
+            {
+                self.after_series
+                    .entry(c.baseline)
+                    .or_default()
+                    .push(SeriesPoint {
+                        t_s: c.t_s,
+                        fringe_rad: phase,
+                        error_rad: error,
+                    });
+            }
+            let weight = 1.0 / (c.sigma_jy * c.sigma_jy).max(f64::MIN_POSITIVE);
+            for v in &c.vis {
+                // V does not vary across the channels (section 4.1.3): grid at nu_0.
+                self.imager.add(&Visibility {
+                    u_lambda: c.uvw_m[0] * self.to_lambda,
+                    v_lambda: c.uvw_m[1] * self.to_lambda,
+                    vis: *v,
+                    weight,
+                });
+            }
+        }
+    }
+}
+
+/// Everything needed to finish a run once its streams have ended.
+pub struct Taps {
+    /// The station-stream tap.
+    pub samples: SampleTap,
+    /// The fringe-stream tap.
+    pub fringes: FringeTap,
+    /// The calibrated-stream tap.
+    pub imaging: ImagingTap,
+}
+
+impl Taps {
+    /// The three taps of the run of `header`.
+    pub fn new(s: &Settings, header: &RunHeader) -> Result<Self> {
+        Ok(Taps {
+            samples: SampleTap::new(s, header),
+            fringes: FringeTap::new(s, header),
+            imaging: ImagingTap::new(s, header)?,
+        })
+    }
+
+    /// Make the image and gather the metrics.
+    pub fn finish(
+        self,
+        s: &Settings,
+        header: RunHeader,
+        mut timing: BTreeMap<&'static str, f64>,
+    ) -> Result<RunResult> {
+        let t = std::time::Instant::now();
+        let Taps {
+            samples,
+            fringes,
+            imaging,
+        } = self;
+        let image = imaging
+            .imager
+            .finish()
+            .context("imaging the phase-referenced target")?;
+        timing.insert("image_s", t.elapsed().as_secs_f64());
+        let mut phases = fringes.before;
+        for (b, (fringe, error)) in imaging.after {
+            let p = phases.entry(b).or_default();
+            p.fringe_after = fringe;
+            p.error_after = error;
+        }
+        let mut series = fringes.series;
+        for (b, points) in imaging.after_series {
+            series.entry(b).or_default().target_after = points;
+        }
+        let calibrator_error_rad = crate::pipeline::calibrator_error_from_header(&header)?;
+        Ok(RunResult {
+            header,
+            phases,
+            space_series: series,
+            uv_coverage: fringes.uv,
+            usage: samples.usage,
+            orbit_tracks: samples.tracks,
+            calibrator_error_rad,
+            expected_shift_rad: crate::astrometry::target_image_shift_rad(
+                (s.target.ra_rad, s.target.dec_rad),
+                (s.calibrator.ra_rad, s.calibrator.dec_rad),
+                stations::geometric_errors::CalibratorPositionError {
+                    east_rad: calibrator_error_rad.0,
+                    north_rad: calibrator_error_rad.1,
+                }
+                .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
+            ),
+            image,
+            uncalibrated: imaging.uncalibrated,
+            timing,
+        })
+    }
+}
