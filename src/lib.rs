@@ -5,9 +5,11 @@
 
 pub mod astrometry;
 pub mod budget_cmd;
+pub mod calibrators_cmd;
 pub mod config;
 pub mod output;
 pub mod pipeline;
 pub mod plots;
 pub mod report;
 pub mod screen_cmd;
+pub mod sky_plots;

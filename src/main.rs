@@ -8,8 +8,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use aris::config::quantity::{Dimension, parse as parse_quantity};
 use aris::config::{self, ConfigErrors, Sources};
-use aris::{budget_cmd, output, pipeline, report, screen_cmd};
+use aris::{budget_cmd, calibrators_cmd, output, pipeline, report, screen_cmd};
 
 /// An elevation in degrees, above 0 and at most 90.
 fn parse_elevation(text: &str) -> Result<f64, String> {
@@ -21,6 +22,98 @@ fn parse_elevation(text: &str) -> Result<f64, String> {
     } else {
         Err(format!("{v} deg: must be above 0 and at most 90"))
     }
+}
+
+/// A quantity with a unit, or a bare number in `unit`; positive.
+fn quantity(text: &str, dimension: Dimension, unit: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let with_unit = if t.parse::<f64>().is_ok() {
+        format!("{t} {unit}")
+    } else {
+        t.to_string()
+    };
+    let v = parse_quantity(&with_unit, dimension).map_err(|e| e.to_string())?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{text}: must be positive"))
+    }
+}
+
+/// A frequency, GHz if no unit is given; Hz out.
+fn parse_band(text: &str) -> Result<f64, String> {
+    quantity(text, Dimension::Frequency, "GHz")
+}
+
+/// An angle, deg if no unit is given; rad out.
+fn parse_separation(text: &str) -> Result<f64, String> {
+    let v = quantity(text, Dimension::Angle, "deg")?;
+    if v <= std::f64::consts::PI {
+        Ok(v)
+    } else {
+        Err(format!("{text}: at most 180 deg"))
+    }
+}
+
+/// A flux density, Jy if no unit is given.
+fn parse_flux(text: &str) -> Result<f64, String> {
+    quantity(text, Dimension::FluxDensity, "Jy")
+}
+
+/// A length, km if no unit is given; m out.
+fn parse_km(text: &str) -> Result<f64, String> {
+    quantity(text, Dimension::Length, "km")
+}
+
+/// A declination in degrees, -90 to 90; rad out.
+fn parse_declination_deg(text: &str) -> Result<f64, String> {
+    let v: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("\"{text}\" is not a number of degrees"))?;
+    if (-90.0..=90.0).contains(&v) {
+        Ok(v.to_radians())
+    } else {
+        Err(format!("{v} deg: a declination is within +-90"))
+    }
+}
+
+/// A target "RA DEC", e.g. "06:00:00 +59:00:00" or "06h00m00s +59d00m00s"; rad out.
+fn parse_target(text: &str) -> Result<(f64, f64), String> {
+    let parts: Vec<&str> = text.split_whitespace().collect();
+    let [ra, dec] = parts.as_slice() else {
+        return Err(format!(
+            "\"{text}\": write the target as \"RA DEC\", e.g. \"06:00:00 +59:00:00\""
+        ));
+    };
+    Ok((
+        aris::config::quantity::parse_ra(ra)?,
+        aris::config::quantity::parse_dec(dec)?,
+    ))
+}
+
+/// Which sky region the Monte Carlo draws targets from.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Sky {
+    /// dec >= 0 (the paper's table 5-1).
+    Northern,
+    /// dec <= 0.
+    Southern,
+    /// The whole sky.
+    All,
+}
+
+/// The catalogue format.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum CatalogFormat {
+    /// Detect from the text.
+    Auto,
+    /// SCHED keyin records (the RFC as distributed for SCHED).
+    Rfc,
+    /// The NRAO VLBA calibrator list.
+    Vlba,
+    /// CSV with named columns (see --columns).
+    Csv,
 }
 
 /// ARIS-RS: simulate a VLBI phase-referencing observation, ground or space, second by second.
@@ -102,6 +195,77 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "runs/screen")]
         out: PathBuf,
     },
+    /// Calibrator availability from a real catalogue (section 5.1): the candidates around a
+    /// target ranked through the section-3 budget (--target), the Monte Carlo probability of a
+    /// calibrator within a separation (--probability), or the paper's table 5-1 (--table-5-1).
+    /// Fluxes are eq 5-1 extrapolated from S and X band to the band and the space baseline.
+    #[command(group(clap::ArgGroup::new("mode").required(true).args(["target", "probability", "table_5_1"])))]
+    Calibrators {
+        /// Target "RA DEC" (J2000), e.g. "06:00:00 +59:00:00": list and rank its candidates.
+        #[arg(long, value_parser = parse_target, allow_hyphen_values = true)]
+        target: Option<(f64, f64)>,
+        /// Monte Carlo probability of a candidate within --max-sep of a random target.
+        #[arg(long)]
+        probability: bool,
+        /// The paper's table 5-1 (8.4/22/43 GHz, 50/60/100 mJy, 5/3/2 deg) and figure 5-1.
+        #[arg(long = "table-5-1")]
+        table_5_1: bool,
+        /// Observing band (GHz unless a unit is given), e.g. 43.
+        #[arg(long, value_parser = parse_band)]
+        band: Option<f64>,
+        /// Maximum separation (deg unless a unit is given). Default: 5 deg with --target,
+        /// table 5-1's for the band with --probability.
+        #[arg(long, value_parser = parse_separation)]
+        max_sep: Option<f64>,
+        /// Minimum predicted flux density on the baseline (Jy unless a unit is given).
+        /// Default: table 5-1's for the band with --probability, 0 with --target.
+        #[arg(long, value_parser = parse_flux)]
+        min_flux: Option<f64>,
+        /// Projected baseline of the prediction (km unless a unit is given).
+        #[arg(long, default_value = "25000", value_parser = parse_km)]
+        baseline: f64,
+        /// Catalogue file; default the built-in rfc_2015a.
+        #[arg(long, value_name = "FILE")]
+        catalog: Option<PathBuf>,
+        /// Catalogue format.
+        #[arg(long, value_enum, default_value = "auto")]
+        format: CatalogFormat,
+        /// CSV column mapping (with --format csv), e.g.
+        /// "name=j2000;ra=ra_deg;dec=dec_deg;8.4GHz=X_tot@0km,X_unres@8000km"; default the
+        /// columns of rfc_2015a_sx_derived.csv.
+        #[arg(long, value_name = "MAPPING")]
+        columns: Option<String>,
+        /// Skip malformed catalogue lines (and report how many) instead of stopping.
+        #[arg(long)]
+        skip_bad_lines: bool,
+        /// Baseline the RFC "unresolved" flux refers to (km unless a unit is given).
+        #[arg(long, default_value = "8000", value_parser = parse_km)]
+        unresolved_baseline: f64,
+        /// Predictions that rest on a catalogue upper limit.
+        #[arg(long, value_enum, default_value = "exclude")]
+        limits: calibrators_cmd::LimitPolicy,
+        /// Minimum single-scan calibrator SNR for a usable candidate (section 4.3).
+        #[arg(long, default_value_t = 4.0)]
+        min_snr: f64,
+        /// Monte Carlo region.
+        #[arg(long, value_enum, default_value = "northern")]
+        sky: Sky,
+        /// Monte Carlo region's lower declination, deg (overrides --sky).
+        #[arg(long, value_parser = parse_declination_deg, allow_hyphen_values = true)]
+        dec_min: Option<f64>,
+        /// Monte Carlo region's upper declination, deg (overrides --sky).
+        #[arg(long, value_parser = parse_declination_deg, allow_hyphen_values = true)]
+        dec_max: Option<f64>,
+        /// Monte Carlo targets.
+        #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+        trials: u64,
+        /// Monte Carlo seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output folder (table CSV, sky plots).
+        #[arg(long, value_name = "DIR", default_value = "runs/calibrators")]
+        out: PathBuf,
+    },
     /// Print configurations.
     Config {
         #[command(subcommand)]
@@ -132,6 +296,121 @@ const EXIT_INPUT: u8 = 2;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Calibrators {
+            target,
+            probability,
+            table_5_1,
+            band,
+            max_sep,
+            min_flux,
+            baseline,
+            catalog,
+            format,
+            columns,
+            skip_bad_lines,
+            unresolved_baseline,
+            limits,
+            min_snr,
+            sky,
+            dec_min,
+            dec_max,
+            trials,
+            seed,
+            out,
+        } => {
+            let default_region = match sky {
+                Sky::Northern => catalogues::SkyRegion::northern(),
+                Sky::Southern => catalogues::SkyRegion::southern(),
+                Sky::All => catalogues::SkyRegion::all_sky(),
+            };
+            let region = catalogues::SkyRegion::band(
+                dec_min.unwrap_or(default_region.dec_min_rad),
+                dec_max.unwrap_or(default_region.dec_max_rad),
+            );
+            if region.solid_angle_sr() <= 0.0 {
+                eprintln!("aris: the Monte Carlo region (--dec-min, --dec-max) is empty");
+                return ExitCode::from(EXIT_INPUT);
+            }
+            let format = match (format, columns) {
+                (CatalogFormat::Csv, Some(spec)) => {
+                    match catalogues::csv::ColumnMap::parse(&spec) {
+                        Ok(m) => Some(catalogues::Format::Csv(m)),
+                        Err(e) => {
+                            eprintln!("aris: --columns: {e}");
+                            return ExitCode::from(EXIT_INPUT);
+                        }
+                    }
+                }
+                (CatalogFormat::Csv, None) => Some(catalogues::Format::Csv(
+                    catalogues::csv::ColumnMap::rfc_derived(unresolved_baseline),
+                )),
+                (_, Some(_)) => {
+                    eprintln!("aris: --columns needs --format csv");
+                    return ExitCode::from(EXIT_INPUT);
+                }
+                (CatalogFormat::Auto, None) => None,
+                (CatalogFormat::Rfc, None) => Some(catalogues::Format::Rfc),
+                (CatalogFormat::Vlba, None) => Some(catalogues::Format::Vlba),
+            };
+            let choice = calibrators_cmd::CatalogueChoice {
+                path: catalog,
+                format,
+                options: catalogues::ReadOptions {
+                    skip_bad_lines,
+                    rfc_unresolved_baseline_m: unresolved_baseline,
+                    ..catalogues::ReadOptions::default()
+                },
+            };
+            let t0 = std::time::Instant::now();
+            let cat = match calibrators_cmd::load(&choice) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("aris: {e}");
+                    return ExitCode::from(EXIT_INPUT);
+                }
+            };
+            println!(
+                "{}: {} sources read in {:.2} s{}",
+                cat.file,
+                cat.sources.len(),
+                t0.elapsed().as_secs_f64(),
+                if skip_bad_lines {
+                    format!(", {} bad lines skipped", cat.skipped.len())
+                } else {
+                    String::new()
+                }
+            );
+            for s in cat.skipped.iter().take(5) {
+                eprintln!("aris: skipped line {}: {}", s.line, s.message);
+            }
+            let result = calibrators(
+                &cat,
+                target,
+                probability,
+                table_5_1,
+                band,
+                max_sep,
+                min_flux,
+                baseline,
+                limits,
+                min_snr,
+                region,
+                trials,
+                seed,
+                &out,
+            );
+            match result {
+                Ok(text) => {
+                    print!("{text}");
+                    println!("results in {}", out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("aris: {e:#}");
+                    ExitCode::from(EXIT_INPUT)
+                }
+            }
+        }
         Command::Config {
             what: ConfigCommand::Default,
         } => {
@@ -318,6 +597,92 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// `aris calibrators` once the catalogue is read: the text to print.
+#[allow(clippy::too_many_arguments)]
+fn calibrators(
+    cat: &catalogues::Catalogue,
+    target: Option<(f64, f64)>,
+    probability: bool,
+    table_5_1: bool,
+    band: Option<f64>,
+    max_sep: Option<f64>,
+    min_flux: Option<f64>,
+    baseline_m: f64,
+    limits: calibrators_cmd::LimitPolicy,
+    min_snr: f64,
+    region: catalogues::SkyRegion,
+    trials: u64,
+    seed: u64,
+    out: &std::path::Path,
+) -> anyhow::Result<String> {
+    use anyhow::{Context, anyhow};
+    let band_of = |hz: f64| calibrators_cmd::Band {
+        frequency_hz: hz,
+        baseline_m,
+        limits,
+    };
+    let query = |hz: f64, sep: Option<f64>, flux: Option<f64>| {
+        let row = calibrators_cmd::table_5_1_row(hz);
+        let missing = |what: &str| {
+            anyhow!(
+                "--{what} is needed at {:.1} GHz (defaults exist only for table 5-1's 8.4, 22 and 43 GHz)",
+                hz / 1e9
+            )
+        };
+        Ok::<_, anyhow::Error>(calibrators_cmd::ProbabilityQuery {
+            band: band_of(hz),
+            min_flux_jy: match flux.or(row.map(|r| r.1)) {
+                Some(f) => f,
+                None => return Err(missing("min-flux")),
+            },
+            max_sep_rad: match sep.or(row.map(|r| r.2.to_radians())) {
+                Some(s) => s,
+                None => return Err(missing("max-sep")),
+            },
+            region,
+            trials,
+            seed,
+        })
+    };
+    let mkdir =
+        || std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()));
+    if table_5_1 {
+        let rows: Vec<_> = calibrators_cmd::TABLE_5_1
+            .iter()
+            .map(|r| query(r.0, None, None).map(|q| calibrators_cmd::probability(cat, &q, true)))
+            .collect::<anyhow::Result<_>>()?;
+        mkdir()?;
+        aris::sky_plots::sky_map(&out.join("fig5-1_sky_map.png"), &rows)?;
+        let json = serde_json::to_string_pretty(&rows)?;
+        std::fs::write(out.join("table_5_1.json"), json + "\n")?;
+        return Ok(calibrators_cmd::render_table_5_1(&rows, &cat.file));
+    }
+    let hz = band.ok_or_else(|| anyhow!("--band is needed (GHz, e.g. --band 43)"))?;
+    if probability {
+        let q = query(hz, max_sep, min_flux)?;
+        let r = calibrators_cmd::probability(cat, &q, true);
+        mkdir()?;
+        aris::sky_plots::sky_map(&out.join("sky_map.png"), std::slice::from_ref(&r))?;
+        std::fs::write(
+            out.join("probability.json"),
+            serde_json::to_string_pretty(&r)? + "\n",
+        )?;
+        return Ok(calibrators_cmd::render_probability(&r, &cat.file));
+    }
+    let target = target.ok_or_else(|| anyhow!("--target is needed"))?;
+    let sep = max_sep.unwrap_or(5f64.to_radians());
+    let r = calibrators_cmd::around_target(
+        cat,
+        target,
+        &band_of(hz),
+        sep,
+        min_flux.unwrap_or(0.0),
+        min_snr,
+    )?;
+    calibrators_cmd::write_target(out, &r)?;
+    Ok(calibrators_cmd::render_target(&r))
 }
 
 fn input_error(e: &ConfigErrors) -> ExitCode {
