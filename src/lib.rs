@@ -5,6 +5,7 @@
 
 pub mod astrometry;
 pub mod budget_cmd;
+pub mod calibrators_cmd;
 pub mod config;
 pub mod live;
 pub mod output;
@@ -14,4 +15,5 @@ pub mod record;
 pub mod replay;
 pub mod report;
 pub mod screen_cmd;
+pub mod sky_plots;
 pub mod stages;
