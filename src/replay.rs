@@ -152,10 +152,11 @@ pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded>
             problem = Some(format!("{} message {}: {e}", m.topic, m.sequence));
         }
     });
-    if let Some(p) = problem {
-        bail!("{name}: {p}");
-    }
-    if let Some(damage) = &report.damage {
+    // A message that does not decode is damage too: the recording is readable up to it.
+    let damage = problem
+        .map(|p| format!("damaged: {p}"))
+        .or_else(|| report.damage.clone());
+    if let Some(damage) = &damage {
         if !readable_part {
             bail!(
                 "{name}: {damage}; {} (use --readable-part to replay what is readable)",
@@ -247,6 +248,13 @@ pub fn replay(loaded: Loaded, verify: bool, progress: bool) -> Result<Replayed> 
         ..
     } = loaded;
     let cut = settings.duration_s != header.duration_s;
+    // A stage's message `seq` depends only on its inputs up to second `seq`: in a replay cut
+    // short, the messages from the cut on (the final flush) are not comparable.
+    let comparable = if cut {
+        u64::from(settings.duration_s)
+    } else {
+        u64::MAX
+    };
     let (tx, rx) = bounded::<Emitted>(1024);
     let names: BTreeMap<Stream, String> = Stream::all(header.stations.len())
         .into_iter()
@@ -256,6 +264,11 @@ pub fn replay(loaded: Loaded, verify: bool, progress: bool) -> Result<Replayed> 
         let mut compared: BTreeMap<Stream, u64> = BTreeMap::new();
         let mut first: Option<(Stream, u64, u32, Vec<u8>)> = None;
         for m in rx {
+            // Cut short, the recording holds each stream up to its own point.
+            let held = expected.get(&m.stream).map_or(0, |v| v.len() as u64);
+            if m.seq >= comparable || (comparable != u64::MAX && m.seq >= held) {
+                continue;
+            }
             let n = compared.entry(m.stream).or_default();
             *n += 1;
             if first.is_none() {

@@ -35,20 +35,20 @@ pub const END_METADATA: &str = "aris.end";
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
     /// A file operation failed.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: String,
         /// The error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The MCAP library refused an operation.
-    #[error("{path}: MCAP: {source}")]
+    #[error("{path}: MCAP: {cause}")]
     Mcap {
         /// The file.
         path: String,
         /// The error.
-        source: mcap::McapError,
+        cause: mcap::McapError,
     },
     /// The recording has no run header.
     #[error("{path}: not an aris recording (no {HEADER_METADATA} metadata){detail}")]
@@ -59,12 +59,12 @@ pub enum RecordingError {
         detail: String,
     },
     /// The run header is not valid JSON of a [`RunHeader`].
-    #[error("{path}: the run header is damaged: {source}")]
+    #[error("{path}: the run header is damaged: {cause}")]
     BadHeader {
         /// The file.
         path: String,
         /// The JSON error.
-        source: serde_json::Error,
+        cause: serde_json::Error,
     },
 }
 
@@ -91,13 +91,13 @@ impl RecordingWriter {
         epoch_unix_ns: u64,
     ) -> Result<Self, RecordingError> {
         let name = path.display().to_string();
-        let file = File::create(path).map_err(|source| RecordingError::Io {
+        let file = File::create(path).map_err(|cause| RecordingError::Io {
             path: name.clone(),
-            source,
+            cause,
         })?;
-        let mcap_err = |source| RecordingError::Mcap {
+        let mcap_err = |cause| RecordingError::Mcap {
             path: name.clone(),
-            source,
+            cause,
         };
         let mut inner = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -106,9 +106,9 @@ impl RecordingWriter {
             .library(format!("aris {}", header.aris_version))
             .create(BufWriter::with_capacity(1 << 20, file))
             .map_err(mcap_err)?;
-        let json = serde_json::to_string(header).map_err(|source| RecordingError::BadHeader {
+        let json = serde_json::to_string(header).map_err(|cause| RecordingError::BadHeader {
             path: name.clone(),
-            source,
+            cause,
         })?;
         let metadata = BTreeMap::from([
             ("json".to_string(), json),
@@ -133,9 +133,9 @@ impl RecordingWriter {
     }
 
     fn mcap_err(&self) -> impl Fn(mcap::McapError) -> RecordingError + '_ {
-        |source| RecordingError::Mcap {
+        |cause| RecordingError::Mcap {
             path: self.path.clone(),
-            source,
+            cause,
         }
     }
 
@@ -144,16 +144,16 @@ impl RecordingWriter {
         let schema = self
             .inner
             .add_schema(T::TYPE_NAME, SCHEMA_ENCODING, T::schema().as_bytes())
-            .map_err(|source| RecordingError::Mcap {
+            .map_err(|cause| RecordingError::Mcap {
                 path: self.path.clone(),
-                source,
+                cause,
             })?;
         let id = self
             .inner
             .add_channel(schema, topic, MESSAGE_ENCODING, &BTreeMap::new())
-            .map_err(|source| RecordingError::Mcap {
+            .map_err(|cause| RecordingError::Mcap {
                 path: self.path.clone(),
-                source,
+                cause,
             })?;
         self.names.insert(id, topic.to_string());
         self.counts.insert(id, 0);
@@ -287,9 +287,9 @@ impl ScanReport {
                     .map(|d| format!("; {d}"))
                     .unwrap_or_default(),
             })?;
-        serde_json::from_str(json).map_err(|source| RecordingError::BadHeader {
+        serde_json::from_str(json).map_err(|cause| RecordingError::BadHeader {
             path: path.into(),
-            source,
+            cause,
         })
     }
 
@@ -314,7 +314,7 @@ impl ScanReport {
 /// describes; everything before it has been visited.
 pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport {
     let mut report = ScanReport::default();
-    let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
+    let options = mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs;
     let records = match mcap::read::ChunkFlattener::new_with_options(bytes, options) {
         Ok(r) => r,
         Err(e) => {
@@ -395,8 +395,8 @@ pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport
 
 /// Read the file at `path` (whole, into memory).
 pub fn read_file(path: &Path) -> Result<Vec<u8>, RecordingError> {
-    std::fs::read(path).map_err(|source| RecordingError::Io {
+    std::fs::read(path).map_err(|cause| RecordingError::Io {
         path: path.display().to_string(),
-        source,
+        cause,
     })
 }

@@ -1,0 +1,251 @@
+//! Integration tests over recorded runs (DESIGN.md): the small recordings in
+//! tests/recordings/ are replayed from every stage and compared message by message with
+//! what they hold; the stations are simulated again and compared with the recorded station
+//! streams; damaged copies give clear errors and can be replayed on their readable part.
+//! A model change on purpose: regenerate the fixtures with tests/recordings/regenerate.sh.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use aris::replay::{FromStage, replay_file};
+use recordings::recording::{read_file, scan};
+use recordings::wire::encode;
+
+const FIXTURES: [&str; 2] = ["small-space", "small-ground"];
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/recordings")
+        .join(format!("{name}.mcap"))
+}
+
+fn aris() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_aris"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("aris-recorded-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// Every message of a recording, by topic, in order.
+fn messages(bytes: &[u8]) -> BTreeMap<String, Vec<Vec<u8>>> {
+    let mut out: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
+    let report = scan(bytes, |m| {
+        out.entry(m.topic.to_string())
+            .or_default()
+            .push(m.data.to_vec())
+    });
+    assert!(report.is_complete(), "{:?}", report.damage);
+    out
+}
+
+#[test]
+fn every_fixture_replays_from_every_stage_message_for_message() {
+    for name in FIXTURES {
+        let path = fixture(name);
+        let recorded = messages(&read_file(&path).unwrap());
+        let mut images = Vec::new();
+        for from in [
+            FromStage::Correlator,
+            FromStage::Calibrator,
+            FromStage::Imager,
+        ] {
+            let r = replay_file(&path, from, true, false, false).unwrap();
+            assert!(
+                r.mismatch.is_none(),
+                "{name} from {from:?}: {:?}",
+                r.mismatch
+            );
+            // Every recorded message of the re-run streams was compared.
+            for (topic, n) in &r.compared {
+                assert_eq!(*n as usize, recorded[topic].len(), "{name} {topic}");
+            }
+            let expected_topics = match from {
+                FromStage::Correlator => 3,
+                FromStage::Calibrator => 2,
+                FromStage::Imager => 0,
+            };
+            assert_eq!(r.compared.len(), expected_topics, "{name} from {from:?}");
+            images.push(r.result.image.restored);
+        }
+        // The same image whichever stage the replay starts from.
+        assert!(images.windows(2).all(|w| w[0] == w[1]), "{name}");
+    }
+}
+
+#[test]
+fn the_stations_simulated_again_match_the_recorded_station_streams() {
+    for name in FIXTURES {
+        let path = fixture(name);
+        let bytes = read_file(&path).unwrap();
+        let header = aris::replay::read_header(&bytes, name).unwrap();
+        let recorded = messages(&bytes);
+        let (s, text) = aris::config::load_text(&header.config_toml, name).unwrap();
+        let planned = aris::pipeline::plan(&s, &text).unwrap();
+        assert_eq!(planned.header, header, "{name}: the run header");
+        for (i, station) in planned.stations.iter().enumerate() {
+            let topic = format!("/station/{}", header.stations[i].code);
+            let list = &recorded[&topic];
+            assert_eq!(list.len(), s.duration_s as usize);
+            for (t, bytes) in list.iter().enumerate() {
+                assert_eq!(
+                    &encode(&station.sample(t as u32)),
+                    bytes,
+                    "{name}: {topic} differs at {t} s"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn replaying_a_recording_writes_the_same_results_as_the_run_that_made_it() {
+    let path = fixture("small-ground");
+    let dir = scratch("results");
+    let out = dir.join("replayed");
+    let st = aris()
+        .args([
+            "replay",
+            "--from",
+            "calibrator",
+            "--verify",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let text = String::from_utf8_lossy(&st.stdout);
+    assert!(text.contains("every replayed message matches"), "{text}");
+    // A fresh one-process run of the recorded configuration gives the same summary.
+    let fresh = dir.join("fresh");
+    let st = aris()
+        .args(["run", "--quiet", "--config"])
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings/small-ground.toml"))
+        .arg("--out")
+        .arg(&fresh)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let summary = |p: &Path| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap())
+                .unwrap();
+        v.as_object_mut().unwrap().remove("timing_s");
+        v
+    };
+    assert_eq!(summary(&out), summary(&fresh));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn damaged_recordings_get_clear_errors_and_replay_on_their_readable_part() {
+    let bytes = read_file(&fixture("small-ground")).unwrap();
+    let dir = scratch("damaged");
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let flipped = dir.join("flipped.mcap");
+    let mut f = bytes.clone();
+    let mid = f.len() / 2;
+    for b in &mut f[mid..mid + 64] {
+        *b ^= 0x5a;
+    }
+    std::fs::write(&flipped, &f).unwrap();
+    let garbage = dir.join("garbage.mcap");
+    std::fs::write(&garbage, b"this is not a recording at all").unwrap();
+
+    for damaged in [&cut, &flipped] {
+        let st = aris().arg("inspect").arg(damaged).output().unwrap();
+        let text = String::from_utf8_lossy(&st.stdout);
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        assert!(text.contains("DAMAGED"), "{text}");
+        assert!(text.contains("messages readable"), "{text}");
+        let st = aris()
+            .args(["replay", "--quiet"])
+            .arg(damaged)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{err}");
+        assert!(err.contains("--readable-part"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // The truncated copy: the readable part replays.
+    let st = aris()
+        .args([
+            "replay",
+            "--readable-part",
+            "--from",
+            "correlator",
+            "--verify",
+        ])
+        .arg(&cut)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        st.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert!(out.contains("every replayed message matches"), "{out}");
+    for path in [&garbage, &dir.join("missing.mcap")] {
+        let st = aris().args(["replay"]).arg(path).output().unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{err}");
+        assert!(err.contains(&*path.display().to_string()), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn inspect_plots_a_station_field_and_names_bad_requests() {
+    let dir = scratch("plot");
+    let png = dir.join("kp.png");
+    let st = aris()
+        .arg("inspect")
+        .arg(fixture("small-space"))
+        .args(["--plot", "/station/KP/delay", "--out"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    for bad in [
+        "/station/XX/delay",
+        "/station/KP/colour",
+        "/correlator/fringes",
+    ] {
+        let st = aris()
+            .arg("inspect")
+            .arg(fixture("small-space"))
+            .args(["--plot", bad, "--out"])
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert_eq!(st.status.code(), Some(2), "{bad}");
+        assert!(!String::from_utf8_lossy(&st.stderr).is_empty());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
