@@ -655,6 +655,9 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                             let Some(f) = inbox.try_recv()? else { break };
                             got = true;
                             fault.at(f.t_s);
+                            if inbox.stream == Stream::Fringes {
+                                progress.at(f.t_s)?;
+                            }
                             session.write(&Emitted {
                                 stream: inbox.stream,
                                 seq: f.seq,
