@@ -237,10 +237,11 @@ fn a_stage_that_dies_stops_the_run_and_is_named() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-#[test]
-fn kill_9_of_a_station_mid_run_stops_the_run_and_leaves_nothing_behind() {
+/// Start a live run with a slow recorder, kill -9 the stage whose command line contains
+/// `which` once it has streamed for `after`, and check the failure.
+fn kill_9(test: &str, which: &str, after: Duration, named: &str) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = scratch("kill");
+    let dir = scratch(test);
     let cfg = config(&dir, "40 min");
     let before = ipc_files();
     let out = dir.join("x");
@@ -254,7 +255,6 @@ fn kill_9_of_a_station_mid_run_stops_the_run_and_leaves_nothing_behind() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let needle = "--index\u{20}4";
     let deadline = Instant::now() + Duration::from_secs(60);
     let victim = loop {
         let found = stage_processes(&dir).into_iter().find(|pid| {
@@ -262,7 +262,7 @@ fn kill_9_of_a_station_mid_run_stops_the_run_and_leaves_nothing_behind() {
                 .map(|c| {
                     String::from_utf8_lossy(&c)
                         .replace('\0', " ")
-                        .contains(needle)
+                        .contains(which)
                 })
                 .unwrap_or(false)
         });
@@ -276,18 +276,39 @@ fn kill_9_of_a_station_mid_run_stops_the_run_and_leaves_nothing_behind() {
         {
             break pid;
         }
-        assert!(Instant::now() < deadline, "station 4 never started");
+        assert!(Instant::now() < deadline, "{which} never started");
         std::thread::sleep(Duration::from_millis(20));
     };
-    std::thread::sleep(Duration::from_millis(300));
+    std::thread::sleep(after);
     let killed = Command::new("kill")
         .args(["-9", &victim.to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
     let st = child.wait_with_output().unwrap();
-    assert_failed(&dir, &out, &st, "station 4 (LA)", &before);
+    assert_failed(&dir, &out, &st, named, &before);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn kill_9_of_a_station_mid_run_stops_the_run_and_leaves_nothing_behind() {
+    kill_9(
+        "kill-station",
+        "--index 4",
+        Duration::from_millis(300),
+        "station 4 (LA)",
+    );
+}
+
+#[test]
+fn kill_9_of_the_recorder_leaves_a_recording_readable_to_its_last_chunk() {
+    // Past the recorder's 2-s chunk interval, so that chunks were closed before the kill.
+    kill_9(
+        "kill-recorder",
+        "--kind recorder",
+        Duration::from_millis(3000),
+        "recorder",
+    );
 }
 
 #[test]
