@@ -313,6 +313,51 @@ impl ScanReport {
 /// Never panics on damaged input: reading stops at the first damage, which the report
 /// describes; everything before it has been visited.
 pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport {
+    let (whole, framing) = well_framed_prefix(bytes);
+    // The MCAP reader is given only whole records (it can overflow on a record length near
+    // 2^64); a panic inside it on other damage is caught and reported as damage too.
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        scan_records(&bytes[..whole], &mut visit)
+    }));
+    let mut report = outcome.unwrap_or_else(|_| ScanReport {
+        damage: Some("the MCAP reader failed on a damaged record".into()),
+        ..ScanReport::default()
+    });
+    if let Some(f) = framing {
+        report.damage = Some(format!("{f}, after {} messages", report.messages));
+    }
+    report
+}
+
+/// The length of the prefix of `bytes` whose top-level MCAP records (opcode, little-endian
+/// u64 length, body) have sane lengths, and what is wrong after it, if anything. A record
+/// that merely runs past the end (a truncated file) is left to the reader, which reads what
+/// it can of it; a length beyond any file (2^62 bytes) is damage the reader must not see.
+fn well_framed_prefix(bytes: &[u8]) -> (usize, Option<String>) {
+    const MAGIC: usize = 8;
+    const INSANE: u64 = 1 << 62;
+    let mut at = MAGIC;
+    while at + 9 <= bytes.len() {
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&bytes[at + 1..at + 9]);
+        let len = u64::from_le_bytes(len);
+        if len >= INSANE {
+            return (
+                at,
+                Some(format!(
+                    "damaged: the record at byte {at} claims {len} bytes"
+                )),
+            );
+        }
+        match (at as u64).checked_add(9 + len) {
+            Some(next) if next <= bytes.len() as u64 => at = next as usize,
+            _ => break,
+        }
+    }
+    (bytes.len(), None)
+}
+
+fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage)) -> ScanReport {
     let mut report = ScanReport::default();
     let options = mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs;
     let records = match mcap::read::ChunkFlattener::new_with_options(bytes, options) {
