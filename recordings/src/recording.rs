@@ -445,3 +445,33 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, RecordingError> {
         cause,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+
+    #[test]
+    fn a_record_length_near_2_pow_64_is_damage_not_a_panic() {
+        // Found by the fuzzer: a metadata record claiming u64::MAX bytes.
+        let mut bytes = MAGIC.to_vec();
+        bytes.push(0x0c);
+        bytes.extend_from_slice(&u64::MAX.to_le_bytes());
+        bytes.extend_from_slice(&[0u8; 64]);
+        let report = scan(&bytes, |_| panic!("no message here"));
+        let damage = report.damage.clone().expect("damage reported");
+        assert!(damage.contains("claims"), "{damage}");
+        assert!(report.header("x").is_err());
+    }
+
+    #[test]
+    fn garbage_and_empty_input_are_damage() {
+        for bytes in [&b""[..], b"not mcap at all", MAGIC] {
+            let report = scan(bytes, |_| {});
+            assert!(report.damage.is_some(), "{bytes:?}");
+            assert_eq!(report.messages, 0);
+            assert!(!report.is_complete());
+        }
+    }
+}
