@@ -768,7 +768,13 @@ fn run_replay(
             );
             return ExitCode::FAILURE;
         }
-        println!("every replayed message matches the recording");
+        if replayed.compared.is_empty() {
+            println!(
+                "nothing to verify: from the imager on no stream is produced again (the image and metrics are in the summary)"
+            );
+        } else {
+            println!("every replayed message matches the recording");
+        }
     }
     ExitCode::SUCCESS
 }
