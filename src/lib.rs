@@ -6,6 +6,7 @@
 pub mod astrometry;
 pub mod budget_cmd;
 pub mod config;
+pub mod export;
 pub mod output;
 pub mod pipeline;
 pub mod plots;

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use aris::config::{self, ConfigErrors, Sources};
-use aris::{budget_cmd, output, pipeline, report, screen_cmd};
+use aris::{budget_cmd, export, output, pipeline, report, screen_cmd};
 
 /// An elevation in degrees, above 0 and at most 90.
 fn parse_elevation(text: &str) -> Result<f64, String> {
@@ -50,6 +50,10 @@ enum Command {
         /// Print only the results folder, no summary table or progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Also write the visibilities and images in exchange formats into DIR/export:
+        /// fitsidi, uvfits (comma-separated); FITS images come with either (or `images`).
+        #[arg(long, value_name = "FORMATS", value_parser = export::ExportKinds::parse)]
+        export: Option<export::ExportKinds>,
     },
     /// The analytic error budget of section 3: table 3-1 (8.4, 22, 43 GHz) by default, or
     /// the configured observation with --config / --preset.
@@ -280,6 +284,7 @@ fn main() -> ExitCode {
             out,
             seed,
             quiet,
+            export,
         } => {
             let loaded = config::load(&Sources {
                 presets: &preset,
@@ -297,8 +302,12 @@ fn main() -> ExitCode {
                 eprintln!("aris: {e}");
                 return ExitCode::from(EXIT_INPUT);
             }
-            match pipeline::run(&settings, &text, !quiet) {
-                Ok(result) => match output::write(&out, &settings, &result) {
+            let export = export.unwrap_or_default();
+            let options = pipeline::RunOptions {
+                keep_visibilities: export.fitsidi || export.uvfits,
+            };
+            match pipeline::run_with(&settings, &text, !quiet, options) {
+                Ok(result) => match output::write_with(&out, &settings, &result, export) {
                     Ok(()) => {
                         if !quiet {
                             print!("{}", report::summary_text(&settings, &result));

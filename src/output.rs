@@ -6,8 +6,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 use crate::config::Settings;
+use crate::export::{self, ExportKinds};
 use crate::pipeline::RunResult;
 use crate::{plots, report};
+
+/// The sub-folder of the exchange files.
+pub const EXPORT_DIR: &str = "export";
 
 /// The file that marks a folder as an aris results folder (and so replaceable).
 const MARKER: &str = "summary.json";
@@ -41,6 +45,12 @@ fn staging(out: &Path) -> PathBuf {
 
 /// Write summary.json and the plots, then move them into place.
 pub fn write(out: &Path, s: &Settings, r: &RunResult) -> Result<()> {
+    write_with(out, s, r, ExportKinds::default())
+}
+
+/// As [`write`], plus the exchange files `export` asks for in `export/` (see
+/// [`crate::export`]), inside the same staging folder: a failure leaves none of them.
+pub fn write_with(out: &Path, s: &Settings, r: &RunResult, export: ExportKinds) -> Result<()> {
     check_destination(out)?;
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
@@ -59,6 +69,9 @@ pub fn write(out: &Path, s: &Settings, r: &RunResult) -> Result<()> {
             plots::orbit_projection(&stage.join("orbit.png"), s, r)?;
         }
         std::fs::write(stage.join("config.toml"), &r.header.config_toml)?;
+        if export.any() {
+            export::write(&stage.join(EXPORT_DIR), s, r, export)?;
+        }
         let json = serde_json::to_string_pretty(&report::summary(s, r))?;
         std::fs::write(stage.join(MARKER), json)?;
         Ok(())

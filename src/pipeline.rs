@@ -143,6 +143,26 @@ impl StationUsage {
     }
 }
 
+/// What a run keeps beyond the figures.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// Keep every visibility for the exchange files (`--export`): the uncalibrated target,
+    /// the calibrator and the phase-referenced target, about 56 bytes per 1-s fringe and
+    /// channel (some 170 MB for the 15-h standard observation; nothing without it).
+    pub keep_visibilities: bool,
+}
+
+/// The visibilities a run kept for the exchange files ([`RunOptions::keep_visibilities`]).
+#[derive(Clone, Debug, Default)]
+pub struct KeptVisibilities {
+    /// The target's correlator fringes, before phase referencing.
+    pub target_uncalibrated: exchange::VisibilitySet,
+    /// The calibrator's correlator fringes.
+    pub calibrator: exchange::VisibilitySet,
+    /// The target after phase referencing (flagged where no calibrator scans bracket it).
+    pub target_phase_referenced: exchange::VisibilitySet,
+}
+
 /// Sampling interval of the (u, v) coverage kept for plots, s.
 const UV_SAMPLE_S: u32 = 30;
 
@@ -171,6 +191,8 @@ pub struct RunResult {
     pub uncalibrated: u64,
     /// Wall-clock seconds of each phase.
     pub timing: BTreeMap<&'static str, f64>,
+    /// Every visibility, when [`RunOptions::keep_visibilities`] asked for them.
+    pub visibilities: Option<KeptVisibilities>,
 }
 
 /// Wrap a phase into (-pi, pi].
@@ -310,6 +332,16 @@ pub fn plan_array(s: &Settings) -> Result<PlannedArray> {
 
 /// Run the whole observation in this process.
 pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult> {
+    run_with(s, config_toml, progress, RunOptions::default())
+}
+
+/// Run the whole observation in this process, keeping what `options` asks for.
+pub fn run_with(
+    s: &Settings,
+    config_toml: &str,
+    progress: bool,
+    options: RunOptions,
+) -> Result<RunResult> {
     let mut timing = BTreeMap::new();
     let t0 = Instant::now();
     let PlannedArray {
@@ -389,6 +421,8 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
     let centre = s.pair_centre_rad;
     let to_lambda = s.sky_frequency_hz / C;
     let nu0 = s.sky_frequency_hz;
+    let keep = options.keep_visibilities;
+    let n_channels = s.channels;
 
     let outcome = thread::scope(|scope| -> Result<_> {
         let stations = &stations;
@@ -444,6 +478,12 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
             let mut before: BTreeMap<[u16; 2], BaselinePhases> = BTreeMap::new();
             let mut series: BTreeMap<[u16; 2], BaselineSeries> = BTreeMap::new();
             let mut uv: Vec<UvPoint> = Vec::new();
+            let mut raw = keep.then(|| {
+                [
+                    exchange::VisibilitySet::new(n_channels),
+                    exchange::VisibilitySet::new(n_channels),
+                ]
+            });
             for batch in rx_fringes {
                 let mut out = Vec::new();
                 for f in batch {
@@ -483,24 +523,31 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
                             SourceRole::Calibrator => entry.calibrator.push(point),
                         }
                     }
+                    if let Some(raw) = raw.as_mut() {
+                        raw[f.source.index()].push_fringe(&f)?;
+                    }
                     out.extend(calibrator.process(f)?.calibrated);
                 }
                 if !out.is_empty() && tx_cal.send(out).is_err() {
-                    return Ok((before, series, uv));
+                    return Ok((before, series, uv, raw));
                 }
             }
             let rest = calibrator.finish().calibrated;
             if !rest.is_empty() {
                 let _ = tx_cal.send(rest);
             }
-            Ok((before, series, uv))
+            Ok((before, series, uv, raw))
         });
         // Imager (this thread), tapping the calibrated fringes for the "after" statistics.
         let mut after: BTreeMap<[u16; 2], (PhaseStats, PhaseStats)> = BTreeMap::new();
         let mut after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>> = BTreeMap::new();
         let mut uncalibrated = 0u64;
+        let mut referenced = keep.then(|| exchange::VisibilitySet::new(n_channels));
         for batch in rx_cal {
             for c in batch {
+                if let Some(set) = referenced.as_mut() {
+                    set.push_calibrated(&c)?;
+                }
                 if !c.flags.is_good() {
                     uncalibrated += 1;
                     continue;
@@ -542,7 +589,7 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
             .join()
             .map_err(|_| anyhow!("the correlator stage panicked"))?
             .context("correlator")?;
-        let (mut phases, mut series, uv) = cal
+        let (mut phases, mut series, uv, raw) = cal
             .join()
             .map_err(|_| anyhow!("the calibrator stage panicked"))?
             .context("calibrator")?;
@@ -554,10 +601,30 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
         for (b, s) in after_series {
             series.entry(b).or_default().target_after = s;
         }
-        Ok((phases, series, uv, usage, tracks, uncalibrated, imager))
+        let kept = match (raw, referenced) {
+            (Some([target_uncalibrated, calibrator]), Some(target_phase_referenced)) => {
+                Some(KeptVisibilities {
+                    target_uncalibrated,
+                    calibrator,
+                    target_phase_referenced,
+                })
+            }
+            _ => None,
+        };
+        Ok((
+            phases,
+            series,
+            uv,
+            usage,
+            tracks,
+            uncalibrated,
+            imager,
+            kept,
+        ))
     })?;
     bar.finish_and_clear();
-    let (phases, space_series, uv_coverage, usage, orbit_tracks, uncalibrated, imager) = outcome;
+    let (phases, space_series, uv_coverage, usage, orbit_tracks, uncalibrated, imager, kept) =
+        outcome;
     timing.insert("stream_s", t1.elapsed().as_secs_f64());
     let t2 = Instant::now();
     let image = imager
@@ -585,5 +652,6 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
         image,
         uncalibrated,
         timing,
+        visibilities: kept,
     })
 }

@@ -278,3 +278,70 @@ fn the_budget_ranks_calibrator_candidates() {
     let bad = aris(&["budget", "--candidate", "1deg"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn an_unknown_export_format_is_refused_and_nothing_written() {
+    let dir = scratch("export-bad");
+    let out = dir.join("out");
+    let o = aris(&[
+        "run",
+        "--quiet",
+        "--export",
+        "fitsidi,casa",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert!(
+        err.contains("unknown export format \"casa\""),
+        "stderr: {err}"
+    );
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_with_export_writes_the_exchange_files() {
+    let dir = scratch("export");
+    let cfg = write(
+        &dir,
+        "short.toml",
+        "[observation]\nduration = \"30 min\"\n[ground]\nstations = [\"KP\", \"LA\", \"PT\"]\n",
+    );
+    let out = dir.join("out");
+    let o = aris(&[
+        "run",
+        "--quiet",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--export",
+        "fitsidi,uvfits",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for stem in [
+        "target_phase_referenced",
+        "target_uncalibrated",
+        "calibrator",
+    ] {
+        for ext in ["idifits", "uvfits"] {
+            let p = out.join("export").join(format!("{stem}.{ext}"));
+            let bytes = std::fs::read(&p).unwrap_or_default();
+            assert!(
+                bytes.len() >= 2880,
+                "{}: {} bytes",
+                p.display(),
+                bytes.len()
+            );
+            // A FITS file: 2880-byte blocks, starting with SIMPLE = T.
+            assert_eq!(bytes.len() % 2880, 0, "{}", p.display());
+            assert!(bytes.starts_with(b"SIMPLE  =                    T"));
+        }
+    }
+    for name in ["dirty", "clean", "residual", "beam"] {
+        assert!(out.join("export").join(format!("{name}.fits")).exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
