@@ -113,6 +113,10 @@ def image(label, ms):
         gain=ours["loop_gain"],
         threshold=f"{3 * im['residual_rms_jy']:.6f}Jy",
         mask=f"box[[{lo}pix,{lo}pix],[{hi}pix,{hi}pix]]",
+        # Deep minor cycles: the default (cyclefactor 1 with VLBI sidelobes) runs ~15 major
+        # cycles of ~2 s each for the same result; no primary-beam cut-off.
+        cyclefactor=0.1,
+        pblimit=-1e-6,
     )
     elapsed = time.time() - t
     exportfits(imagename=name + ".image", fitsimage=name + ".fits", overwrite=True)

@@ -35,7 +35,8 @@ measures_auto_update = False
 data_auto_update = False
 nologfile = True
 PY
-    CASASITECONFIG="$venv/casa_config.py" "$venv/bin/python" -c "import pyuvdata, astropy, casatools" >&2
+    # From the environment folder: CASA leaves a log file in the current folder.
+    (cd "$venv" && CASASITECONFIG="$venv/casa_config.py" bin/python -c "import pyuvdata, astropy, casatools" >&2)
     echo "interop: created in $(( $(date +%s) - start )) s" >&2
     touch "$venv/.complete"
 fi
