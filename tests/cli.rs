@@ -304,15 +304,14 @@ fn an_unknown_export_format_is_refused_and_nothing_written() {
 #[test]
 fn a_run_with_export_writes_the_exchange_files() {
     let dir = scratch("export");
-    let cfg = write(
-        &dir,
-        "short.toml",
-        "[observation]\nduration = \"30 min\"\n[ground]\nstations = [\"KP\", \"LA\", \"PT\"]\n",
-    );
+    // The small observation of the interoperability tests (2 h, VSOP-2 and six antennas).
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/observation.toml");
     let out = dir.join("out");
     let o = aris(&[
         "run",
         "--quiet",
+        "--preset",
+        "8ghz",
         "--config",
         cfg.to_str().unwrap(),
         "--export",
