@@ -7,6 +7,7 @@ pub mod astrometry;
 pub mod budget_cmd;
 pub mod calibrators_cmd;
 pub mod config;
+pub mod export;
 pub mod live;
 pub mod output;
 pub mod pipeline;

@@ -85,6 +85,9 @@ pub struct StageArgs {
     /// The run's folder (config.toml in, header.json, run.mcap and the results out).
     #[arg(long)]
     pub dir: PathBuf,
+    /// The imager's exchange files (as `aris run --export`).
+    #[arg(long)]
+    pub export: Option<String>,
 }
 
 impl StageArgs {
@@ -588,7 +591,13 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
             say("subscribed")?;
             control.expect("go")?;
             let t0 = Instant::now();
-            let mut taps = Taps::new(&s, &header)?;
+            let export = match &args.export {
+                Some(text) => {
+                    crate::export::ExportKinds::parse(text).map_err(|e| anyhow!("--export: {e}"))?
+                }
+                None => crate::export::ExportKinds::default(),
+            };
+            let mut taps = Taps::new(&s, &header, export.fitsidi || export.uvfits)?;
             let mut idle = 0;
             while inputs.iter().any(|i| !i.ended) {
                 let mut got = false;
@@ -605,11 +614,11 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                                 .add(&decode::<StationSample>(&f.bytes).map_err(err)?),
                             Stream::Fringes => taps
                                 .fringes
-                                .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?),
+                                .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?)?,
                             Stream::Calibrated => {
                                 let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
                                 progress.at(b.t_s)?;
-                                taps.imaging.add(&b);
+                                taps.imaging.add(&b)?;
                             }
                             Stream::Solutions => {}
                         }
@@ -625,7 +634,7 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
             let mut timing = BTreeMap::new();
             timing.insert("stream_s", t0.elapsed().as_secs_f64());
             let result = taps.finish(&s, header, timing)?;
-            crate::output::write_results(&args.dir, &s, &result)?;
+            crate::output::write_results_with(&args.dir, &s, &result, export)?;
             std::fs::write(
                 args.dir.join("summary.txt"),
                 crate::report::summary_text(&s, &result),
@@ -767,7 +776,13 @@ pub fn remove_run_files(run_id: &str) -> usize {
 }
 
 /// `aris run --live`: start, watch and finish every stage process; the summary text.
-pub fn run_live(s: &Settings, config_toml: &str, out: &Path, progress: bool) -> Result<String> {
+pub fn run_live(
+    s: &Settings,
+    config_toml: &str,
+    out: &Path,
+    progress: bool,
+    export: crate::export::ExportKinds,
+) -> Result<String> {
     let staging = crate::output::Staging::begin(out)?;
     let dir = staging.dir().to_path_buf();
     std::fs::write(dir.join("config.toml"), config_toml)?;
@@ -814,6 +829,9 @@ pub fn run_live(s: &Settings, config_toml: &str, out: &Path, progress: bool) -> 
                 .stderr(Stdio::inherit());
             if let Some(i) = index {
                 cmd.arg("--index").arg(i.to_string());
+            }
+            if *kind == StageKind::Imager && export.any() {
+                cmd.arg("--export").arg(export.to_arg());
             }
             let mut child = cmd
                 .spawn()

@@ -10,7 +10,9 @@ use clap::{Parser, Subcommand};
 
 use aris::config::quantity::{Dimension, parse as parse_quantity};
 use aris::config::{self, ConfigErrors, Sources};
-use aris::{budget_cmd, calibrators_cmd, live, output, pipeline, replay, report, screen_cmd};
+use aris::{
+    budget_cmd, calibrators_cmd, export, live, output, pipeline, replay, report, screen_cmd,
+};
 
 /// An elevation in degrees, above 0 and at most 90.
 fn parse_elevation(text: &str) -> Result<f64, String> {
@@ -150,6 +152,22 @@ enum Command {
         /// iceoryx2 shared memory (records run.mcap).
         #[arg(long)]
         live: bool,
+        /// Also write the visibilities and images in exchange formats into DIR/export:
+        /// fitsidi, uvfits (comma-separated); FITS images come with either (or `images`).
+        #[arg(long, value_name = "FORMATS", value_parser = export::ExportKinds::parse)]
+        export: Option<export::ExportKinds>,
+    },
+    /// Write a recorded run's visibilities and images in exchange formats (the imager is run
+    /// again on the recorded streams).
+    Export {
+        /// The recording (run.mcap).
+        recording: PathBuf,
+        /// fitsidi, uvfits, images (comma-separated).
+        #[arg(long, value_name = "FORMATS", value_parser = export::ExportKinds::parse, default_value = "fitsidi,uvfits")]
+        formats: export::ExportKinds,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "export")]
+        out: PathBuf,
     },
     /// Re-run the stages after --from on a recording's streams (and check them with --verify).
     Replay {
@@ -634,6 +652,20 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Export {
+            recording,
+            formats,
+            out,
+        } => match replay::export_file(&recording, formats, &out) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("aris: {e:#}");
+                ExitCode::from(EXIT_INPUT)
+            }
+        },
         Command::Stage { args } => match live::run_stage(&args) {
             Ok(()) => ExitCode::SUCCESS,
             Err(_) if live::was_stopped() => ExitCode::FAILURE,
@@ -650,6 +682,7 @@ fn main() -> ExitCode {
             quiet,
             record,
             live: live_run,
+            export,
         } => {
             let loaded = config::load(&Sources {
                 presets: &preset,
@@ -668,9 +701,16 @@ fn main() -> ExitCode {
                 return ExitCode::from(EXIT_INPUT);
             }
             let outcome = if live_run {
-                live::run_live(&settings, &text, &out, !quiet)
+                live::run_live(&settings, &text, &out, !quiet, export.unwrap_or_default())
             } else {
-                run_in_process(&settings, &text, &out, record, !quiet)
+                run_in_process(
+                    &settings,
+                    &text,
+                    &out,
+                    record,
+                    !quiet,
+                    export.unwrap_or_default(),
+                )
             };
             match outcome {
                 Ok(summary) => {
@@ -696,6 +736,7 @@ fn run_in_process(
     out: &std::path::Path,
     record: bool,
     progress: bool,
+    export: export::ExportKinds,
 ) -> anyhow::Result<String> {
     use anyhow::Context;
     let staging = output::Staging::begin(out)?;
@@ -718,12 +759,13 @@ fn run_in_process(
         recorder.as_ref().and_then(|r| r.sink()),
         progress,
         timing,
+        export.fitsidi || export.uvfits,
     );
     if let Some(r) = recorder {
         r.finish(result.is_ok()).context("recording")?;
     }
     let result = result.context("the simulation failed")?;
-    output::write_results(staging.dir(), settings, &result)
+    output::write_results_with(staging.dir(), settings, &result, export)
         .context("writing the results failed")?;
     staging.commit()?;
     Ok(report::summary_text(settings, &result))

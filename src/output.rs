@@ -93,6 +93,23 @@ impl Drop for Staging {
     }
 }
 
+/// The sub-folder of the exchange files.
+pub const EXPORT_DIR: &str = "export";
+
+/// Write summary.json, config.toml, the plots and the exchange files `export` asks for (in
+/// `export/`, see [`crate::export`]) of a run into `dir`.
+pub fn write_results_with(
+    dir: &Path,
+    s: &Settings,
+    r: &RunResult,
+    export: crate::export::ExportKinds,
+) -> Result<()> {
+    if export.any() {
+        crate::export::write(&dir.join(EXPORT_DIR), s, r, export)?;
+    }
+    write_results(dir, s, r)
+}
+
 /// Write summary.json, config.toml and the plots of a run into `dir`.
 pub fn write_results(dir: &Path, s: &Settings, r: &RunResult) -> Result<()> {
     plots::fringe_phases(&dir.join("fringe_phases.png"), s, r)?;

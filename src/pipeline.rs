@@ -143,6 +143,18 @@ impl StationUsage {
     }
 }
 
+/// The visibilities a run kept for the exchange files (`--export`): about 56 bytes per 1-s
+/// fringe and channel (some 170 MB for the 15-h standard observation), kept only on demand.
+#[derive(Clone, Debug, Default)]
+pub struct KeptVisibilities {
+    /// The target's correlator fringes, before phase referencing.
+    pub target_uncalibrated: exchange::VisibilitySet,
+    /// The calibrator's correlator fringes.
+    pub calibrator: exchange::VisibilitySet,
+    /// The target after phase referencing (flagged where no calibrator scans bracket it).
+    pub target_phase_referenced: exchange::VisibilitySet,
+}
+
 /// Everything a run produces.
 pub struct RunResult {
     /// The run header (also written to summary.json).
@@ -168,6 +180,8 @@ pub struct RunResult {
     pub uncalibrated: u64,
     /// Wall-clock seconds of each phase.
     pub timing: BTreeMap<&'static str, f64>,
+    /// Every visibility, when the run was asked to keep them (for `--export`).
+    pub visibilities: Option<KeptVisibilities>,
 }
 
 /// The array configuration for the stations crate.
@@ -421,6 +435,7 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
         None,
         progress,
         timing,
+        false,
     )
 }
 
@@ -444,7 +459,8 @@ pub enum Feed {
 
 /// Stream a run through the correlator, the calibrator and the imager, one thread each.
 /// With a `sink`, every stream a stage produces here is also sent there, encoded (a
-/// recorder, or a verifier), from the stage that produced it.
+/// recorder, or a verifier), from the stage that produced it. `keep_visibilities` keeps every
+/// visibility in the result, for the exchange files.
 pub fn stream(
     s: &Settings,
     header: RunHeader,
@@ -452,12 +468,13 @@ pub fn stream(
     sink: Sink,
     progress: bool,
     mut timing: BTreeMap<&'static str, f64>,
+    keep_visibilities: bool,
 ) -> Result<RunResult> {
     let Taps {
         samples: mut sample_tap,
         fringes: mut fringe_tap,
         imaging: mut imaging_tap,
-    } = Taps::new(s, &header)?;
+    } = Taps::new(s, &header, keep_visibilities)?;
     let n_stations = header.stations.len();
     let (stations, recorded) = match feed {
         Feed::Simulate(st) => (st, None),
@@ -547,7 +564,7 @@ pub fn stream(
                 Ok::<_, anyhow::Error>(tx_cal.send(calibrated).is_ok())
             };
             for batch in rx_fringes {
-                fringe_tap.add(&batch);
+                fringe_tap.add(&batch)?;
                 if let Some(calibrator) = calibrator.as_mut()
                     && !send(calibrator.batch(batch)?)?
                 {
@@ -569,7 +586,7 @@ pub fn stream(
             Ok(fringe_tap)
         });
         for batch in rx_cal {
-            imaging_tap.add(&batch);
+            imaging_tap.add(&batch)?;
         }
         producer
             .join()

@@ -240,6 +240,16 @@ pub struct Replayed {
 /// Replay `loaded` from its stage; with `verify`, compare every message the replay produces
 /// with the recorded one.
 pub fn replay(loaded: Loaded, verify: bool, progress: bool) -> Result<Replayed> {
+    replay_keeping(loaded, verify, progress, false)
+}
+
+/// As [`replay`]; `keep_visibilities` keeps every visibility for the exchange files.
+fn replay_keeping(
+    loaded: Loaded,
+    verify: bool,
+    progress: bool,
+    keep_visibilities: bool,
+) -> Result<Replayed> {
     let Loaded {
         header,
         settings,
@@ -288,6 +298,7 @@ pub fn replay(loaded: Loaded, verify: bool, progress: bool) -> Result<Replayed> 
         sink,
         progress,
         BTreeMap::new(),
+        keep_visibilities,
     )?;
     let (compared, first, expected) = checker
         .join()
@@ -527,4 +538,56 @@ pub fn replay_file(
     let loaded =
         load(path, from, readable_part).with_context(|| format!("replaying {}", path.display()))?;
     replay(loaded, verify, progress)
+}
+
+/// `aris export run.mcap`: the recorded run's visibilities (uncalibrated and phase-referenced
+/// target, calibrator) and images in the exchange formats, from the recorded streams (the
+/// imager runs again; nothing else does). Writes `out` completely or not at all.
+pub fn export_file(path: &Path, formats: crate::export::ExportKinds, out: &Path) -> Result<String> {
+    if !formats.any() {
+        bail!("--formats: nothing to write");
+    }
+    let loaded = load(path, FromStage::Imager, false)?;
+    let r = replay_keeping(loaded, false, false, formats.fitsidi || formats.uvfits)?;
+    if out.exists()
+        && std::fs::read_dir(out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+    {
+        bail!(
+            "--out {}: exists and is not empty; choose another",
+            out.display()
+        );
+    }
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+    let staging = parent.join(format!(
+        ".{}.partial-{}",
+        out.file_name()
+            .map_or("export".into(), |n| n.to_string_lossy().into_owned()),
+        std::process::id()
+    ));
+    std::fs::remove_dir_all(&staging).ok();
+    let written = crate::export::write(&staging, &r.settings, &r.result, formats);
+    match written {
+        Ok(_) => {
+            if out.exists() {
+                std::fs::remove_dir(out).ok();
+            }
+            std::fs::rename(&staging, out)
+                .with_context(|| format!("moving the files into {}", out.display()))?;
+            Ok(format!(
+                "exchange files of {} in {}\n",
+                path.display(),
+                out.display()
+            ))
+        }
+        Err(e) => {
+            std::fs::remove_dir_all(&staging).ok();
+            Err(e)
+        }
+    }
 }

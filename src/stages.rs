@@ -271,6 +271,8 @@ impl SampleTap {
 /// The fringe-stream tap: target phase statistics before phase referencing, the series of
 /// the space baselines, and the (u, v) coverage.
 pub struct FringeTap {
+    /// Kept target and calibrator fringes (for the exchange files), if asked for.
+    raw: Option<[exchange::VisibilitySet; 2]>,
     before: BTreeMap<[u16; 2], BaselinePhases>,
     series: BTreeMap<[u16; 2], BaselineSeries>,
     uv: Vec<UvPoint>,
@@ -279,9 +281,15 @@ pub struct FringeTap {
 }
 
 impl FringeTap {
-    /// A tap for the run of `header`.
-    pub fn new(s: &Settings, header: &RunHeader) -> Self {
+    /// A tap for the run of `header`; `keep` keeps every fringe's visibilities.
+    pub fn new(s: &Settings, header: &RunHeader, keep: bool) -> Self {
         FringeTap {
+            raw: keep.then(|| {
+                [
+                    exchange::VisibilitySet::new(s.channels),
+                    exchange::VisibilitySet::new(s.channels),
+                ]
+            }),
             before: BTreeMap::new(),
             series: BTreeMap::new(),
             uv: Vec::new(),
@@ -295,9 +303,12 @@ impl FringeTap {
             .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false))
     }
 
-    /// Count one batch.
-    pub fn add(&mut self, batch: &FringeBatch) {
+    /// Count (and keep, if asked) one batch.
+    pub fn add(&mut self, batch: &FringeBatch) -> Result<()> {
         for f in &batch.fringes {
+            if let Some(raw) = self.raw.as_mut() {
+                raw[f.source.index()].push_fringe(f)?;
+            }
             let is_space = self.space_baseline(f.baseline);
             let phase = residual_phase(&f.vis, f.model);
             let error = wrap(correlator::error_phase_rad(
@@ -331,11 +342,14 @@ impl FringeTap {
                 }
             }
         }
+        Ok(())
     }
 }
 
 /// The calibrated-stream tap: phase statistics after phase referencing, and the imager.
 pub struct ImagingTap {
+    /// Kept phase-referenced fringes (for the exchange files), if asked for.
+    referenced: Option<exchange::VisibilitySet>,
     after: BTreeMap<[u16; 2], (PhaseStats, PhaseStats)>,
     after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>>,
     uncalibrated: u64,
@@ -346,8 +360,8 @@ pub struct ImagingTap {
 }
 
 impl ImagingTap {
-    /// A tap (and imager) for the run of `header`.
-    pub fn new(s: &Settings, header: &RunHeader) -> Result<Self> {
+    /// A tap (and imager) for the run of `header`; `keep` keeps every visibility.
+    pub fn new(s: &Settings, header: &RunHeader, keep: bool) -> Result<Self> {
         let imager = Imager::new(ImagerConfig {
             pixels: s.imaging.pixels,
             pixel_size_rad: s.imaging.pixel_size_rad,
@@ -362,6 +376,7 @@ impl ImagingTap {
             },
         })?;
         Ok(ImagingTap {
+            referenced: keep.then(|| exchange::VisibilitySet::new(s.channels)),
             after: BTreeMap::new(),
             after_series: BTreeMap::new(),
             uncalibrated: 0,
@@ -372,9 +387,12 @@ impl ImagingTap {
         })
     }
 
-    /// Count and grid one batch.
-    pub fn add(&mut self, batch: &CalibratedBatch) {
+    /// Count, grid (and keep, if asked) one batch.
+    pub fn add(&mut self, batch: &CalibratedBatch) -> Result<()> {
         for c in &batch.fringes {
+            if let Some(set) = self.referenced.as_mut() {
+                set.push_calibrated(c)?;
+            }
             if !c.flags.is_good() {
                 self.uncalibrated += 1;
                 continue;
@@ -411,6 +429,7 @@ impl ImagingTap {
                 });
             }
         }
+        Ok(())
     }
 }
 
@@ -425,12 +444,12 @@ pub struct Taps {
 }
 
 impl Taps {
-    /// The three taps of the run of `header`.
-    pub fn new(s: &Settings, header: &RunHeader) -> Result<Self> {
+    /// The three taps of the run of `header`; `keep` keeps every visibility (`--export`).
+    pub fn new(s: &Settings, header: &RunHeader, keep: bool) -> Result<Self> {
         Ok(Taps {
             samples: SampleTap::new(s, header),
-            fringes: FringeTap::new(s, header),
-            imaging: ImagingTap::new(s, header)?,
+            fringes: FringeTap::new(s, header, keep),
+            imaging: ImagingTap::new(s, header, keep)?,
         })
     }
 
@@ -463,6 +482,16 @@ impl Taps {
             series.entry(b).or_default().target_after = points;
         }
         let calibrator_error_rad = crate::pipeline::calibrator_error_from_header(&header)?;
+        let visibilities = match (fringes.raw, imaging.referenced) {
+            (Some([target_uncalibrated, calibrator]), Some(target_phase_referenced)) => {
+                Some(crate::pipeline::KeptVisibilities {
+                    target_uncalibrated,
+                    calibrator,
+                    target_phase_referenced,
+                })
+            }
+            _ => None,
+        };
         Ok(RunResult {
             header,
             phases,
@@ -483,6 +512,7 @@ impl Taps {
             image,
             uncalibrated: imaging.uncalibrated,
             timing,
+            visibilities,
         })
     }
 }

@@ -249,3 +249,70 @@ fn inspect_plots_a_station_field_and_names_bad_requests() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn export_from_a_recording_writes_the_files_the_run_writes() {
+    let dir = scratch("export");
+    let from_recording = dir.join("from-recording");
+    let st = aris()
+        .arg("export")
+        .arg(fixture("small-ground"))
+        .arg("--out")
+        .arg(&from_recording)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let run = dir.join("run");
+    let st = aris()
+        .args(["run", "--quiet", "--export", "fitsidi,uvfits", "--config"])
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings/small-ground.toml"))
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let listing = |p: &Path| {
+        let mut v: Vec<(String, u64)> = std::fs::read_dir(p)
+            .unwrap()
+            .flatten()
+            .map(|e| {
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    e.metadata().unwrap().len(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let a = listing(&from_recording);
+    assert_eq!(a, listing(&run.join("export")));
+    assert!(a.iter().any(|(n, _)| n.ends_with(".idifits")), "{a:?}");
+    assert!(a.iter().any(|(n, _)| n.ends_with(".uvfits")), "{a:?}");
+    // The FITS images hold the same pixels either way.
+    for (name, _) in a.iter().filter(|(n, _)| n.ends_with(".fits")) {
+        let x = std::fs::read(from_recording.join(name)).unwrap();
+        let y = std::fs::read(run.join("export").join(name)).unwrap();
+        assert_eq!(x.len(), y.len(), "{name}");
+        // Headers may carry the writing date; the data units (after the headers) agree.
+        assert_eq!(x[x.len() - 2880..], y[y.len() - 2880..], "{name}");
+    }
+    // A second export into the same, now non-empty, folder is refused.
+    let st = aris()
+        .arg("export")
+        .arg(fixture("small-ground"))
+        .arg("--out")
+        .arg(&from_recording)
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
