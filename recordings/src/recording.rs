@@ -316,17 +316,43 @@ pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport
     let (whole, framing) = well_framed_prefix(bytes);
     // The MCAP reader is given only whole records (it can overflow on a record length near
     // 2^64); a panic inside it on other damage is caught and reported as damage too.
+    quiet_reader_panics();
+    IN_READER.with(|f| f.set(true));
+    let mut report = ScanReport::default();
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        scan_records(&bytes[..whole], &mut visit)
+        scan_records(&bytes[..whole], &mut visit, &mut report)
     }));
-    let mut report = outcome.unwrap_or_else(|_| ScanReport {
-        damage: Some("the MCAP reader failed on a damaged record".into()),
-        ..ScanReport::default()
-    });
+    IN_READER.with(|f| f.set(false));
+    if outcome.is_err() {
+        report.damage = Some(format!(
+            "the MCAP reader failed on a damaged record after {} messages",
+            report.messages
+        ));
+    }
     if let Some(f) = framing {
         report.damage = Some(format!("{f}, after {} messages", report.messages));
     }
     report
+}
+
+thread_local! {
+    /// Set while this thread is inside the MCAP reader.
+    static IN_READER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Keep a panic inside the MCAP reader (on damaged input; [`scan`] reports it as damage)
+/// from printing a panic message: the process-wide hook is wrapped once, and stays silent
+/// only for the thread that is inside the reader.
+fn quiet_reader_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_READER.with(|f| f.get()) {
+                previous(info);
+            }
+        }));
+    });
 }
 
 /// The length of the prefix of `bytes` whose top-level MCAP records (opcode, little-endian
@@ -336,6 +362,7 @@ pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport
 fn well_framed_prefix(bytes: &[u8]) -> (usize, Option<String>) {
     const MAGIC: usize = 8;
     const INSANE: u64 = 1 << 62;
+    const MAX_CHUNK: u64 = 1 << 30;
     let mut at = MAGIC;
     while at + 9 <= bytes.len() {
         let mut len = [0u8; 8];
@@ -349,6 +376,21 @@ fn well_framed_prefix(bytes: &[u8]) -> (usize, Option<String>) {
                 )),
             );
         }
+        // A chunk (opcode 6) says how large it is uncompressed (body bytes 16..24); the MCAP
+        // reader allocates that much before it looks (found by the fuzzer). Ours are ~1 MB.
+        if bytes[at] == 0x06 && len >= 24 && at + 9 + 24 <= bytes.len() {
+            let mut size = [0u8; 8];
+            size.copy_from_slice(&bytes[at + 9 + 16..at + 9 + 24]);
+            let size = u64::from_le_bytes(size);
+            if size > MAX_CHUNK {
+                return (
+                    at,
+                    Some(format!(
+                        "damaged: the chunk at byte {at} claims {size} bytes uncompressed"
+                    )),
+                );
+            }
+        }
         match (at as u64).checked_add(9 + len) {
             Some(next) if next <= bytes.len() as u64 => at = next as usize,
             _ => break,
@@ -357,14 +399,13 @@ fn well_framed_prefix(bytes: &[u8]) -> (usize, Option<String>) {
     (bytes.len(), None)
 }
 
-fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage)) -> ScanReport {
-    let mut report = ScanReport::default();
+fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage), report: &mut ScanReport) {
     let options = mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs;
     let records = match mcap::read::ChunkFlattener::new_with_options(bytes, options) {
         Ok(r) => r,
         Err(e) => {
             report.damage = Some(format!("not an MCAP file: {e}"));
-            return report;
+            return;
         }
     };
     let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
@@ -378,7 +419,7 @@ fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage)) -> ScanR
                     "damaged or truncated after {} messages: {e}",
                     report.messages
                 ));
-                return report;
+                return;
             }
         };
         match record {
@@ -395,7 +436,7 @@ fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage)) -> ScanR
                         "message {} refers to channel {} that was never defined",
                         report.messages, header.channel_id
                     ));
-                    return report;
+                    return;
                 };
                 let stats = report.topics.entry(topic.clone()).or_default();
                 if stats.count == 0 {
@@ -435,7 +476,6 @@ fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage)) -> ScanR
                 .into(),
         );
     }
-    report
 }
 
 /// Read the file at `path` (whole, into memory).
@@ -463,6 +503,21 @@ mod tests {
         let damage = report.damage.clone().expect("damage reported");
         assert!(damage.contains("claims"), "{damage}");
         assert!(report.header("x").is_err());
+    }
+
+    #[test]
+    fn a_chunk_claiming_an_enormous_uncompressed_size_is_damage_not_an_abort() {
+        // Found by the fuzzer: the reader would reserve the claimed size.
+        let mut bytes = MAGIC.to_vec();
+        bytes.push(0x06);
+        let mut body = vec![0u8; 16];
+        body.extend_from_slice(&(u64::MAX / 2).to_le_bytes());
+        body.extend_from_slice(&[0u8; 40]);
+        bytes.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(&body);
+        let report = scan(&bytes, |_| {});
+        let damage = report.damage.clone().expect("damage reported");
+        assert!(damage.contains("uncompressed"), "{damage}");
     }
 
     #[test]

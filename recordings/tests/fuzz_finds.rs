@@ -1,0 +1,13 @@
+//! Inputs the fuzzer (fuzz/fuzz_targets/recording_reader.rs) found that once crashed the
+//! reader: each must now give a damage report, no panic and no abort.
+
+use recordings::recording::scan;
+
+#[test]
+fn a_chunk_whose_inner_record_claims_an_impossible_length_is_damage() {
+    let bytes = include_bytes!("fixtures/fuzz-inner-record-length.mcap");
+    let report = scan(bytes, |_| {});
+    let damage = report.damage.expect("damage reported");
+    assert!(damage.contains("damaged"), "{damage}");
+    assert!(report.header_json.is_some(), "the header before the damage is read");
+}
