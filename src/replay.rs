@@ -39,28 +39,8 @@ fn produced(from: FromStage) -> &'static [Stream] {
 
 /// The run header of a recording, read without decompressing its chunks.
 pub fn read_header(bytes: &[u8], path: &str) -> Result<RunHeader> {
-    let reader = mcap::read::LinearReader::new_with_options(
-        bytes,
-        enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic),
-    )
-    .map_err(|e| anyhow!("{path}: not an MCAP file: {e}"))?;
-    for record in reader {
-        match record {
-            Ok(mcap::records::Record::Metadata(m))
-                if m.name == recordings::recording::HEADER_METADATA =>
-            {
-                let json = m
-                    .metadata
-                    .get("json")
-                    .ok_or_else(|| anyhow!("{path}: the run header has no json entry"))?;
-                return serde_json::from_str(json)
-                    .map_err(|e| anyhow!("{path}: the run header is damaged: {e}"));
-            }
-            Ok(_) => {}
-            Err(e) => bail!("{path}: damaged before its run header: {e}"),
-        }
-    }
-    bail!("{path}: not an aris recording (no run header)")
+    let json = recordings::recording::header_json(bytes).map_err(|e| anyhow!("{path}: {e}"))?;
+    serde_json::from_str(&json).map_err(|e| anyhow!("{path}: the run header is damaged: {e}"))
 }
 
 fn stream_of(header: &RunHeader, topic: &str) -> Option<Stream> {

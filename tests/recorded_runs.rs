@@ -176,7 +176,7 @@ fn damaged_recordings_get_clear_errors_and_replay_on_their_readable_part() {
             String::from_utf8_lossy(&st.stderr)
         );
         assert!(text.contains("DAMAGED"), "{text}");
-        assert!(text.contains("messages readable"), "{text}");
+        assert!(text.contains("readable"), "{text}");
         let st = aris()
             .args(["replay", "--quiet"])
             .arg(damaged)

@@ -312,27 +312,70 @@ impl ScanReport {
 /// Read a recording's bytes front to back, calling `visit` for every message in file order.
 /// Never panics on damaged input: reading stops at the first damage, which the report
 /// describes; everything before it has been visited.
+///
+/// The framing of records and chunks is read here, with every length checked against what
+/// is there before anything is allocated (the MCAP reader trusts lengths: the fuzzer found
+/// aborts in it); each record's body is parsed by the `mcap` crate. A chunk cut short by a
+/// truncated file is decompressed as far as it goes, so its whole messages are read.
 pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport {
-    let (whole, framing) = well_framed_prefix(bytes);
-    // The MCAP reader is given only whole records (it can overflow on a record length near
-    // 2^64); a panic inside it on other damage is caught and reported as damage too.
+    let mut report = ScanReport::default();
+    let mut state = ScanState::default();
     quiet_reader_panics();
     IN_READER.with(|f| f.set(true));
-    let mut report = ScanReport::default();
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        scan_records(&bytes[..whole], &mut visit, &mut report)
+        each_record(bytes, &mut |record| {
+            state.record(record, &mut visit, &mut report)
+        })
     }));
     IN_READER.with(|f| f.set(false));
-    if outcome.is_err() {
+    let damage = match outcome {
+        Ok(Ok(())) => None,
+        Ok(Err(e)) => Some(e),
+        Err(_) => Some("the MCAP reader failed on a damaged record".to_string()),
+    };
+    if let Some(d) = damage {
+        report.damage = Some(format!("{d} (after {} messages)", report.messages));
+    } else if !state.data_end {
         report.damage = Some(format!(
-            "the MCAP reader failed on a damaged record after {} messages",
+            "truncated: the file ends after {} messages without MCAP's data-end record",
             report.messages
         ));
-    }
-    if let Some(f) = framing {
-        report.damage = Some(format!("{f}, after {} messages", report.messages));
+    } else if report.end.is_none() {
+        report.damage = Some(
+            "the run did not end cleanly: no aris.end record (a stage failed or was stopped)"
+                .into(),
+        );
     }
     report
+}
+
+/// The run header's JSON, read from the front of a recording without opening its chunks
+/// (the header is written first); an error says what is damaged before it.
+pub fn header_json(bytes: &[u8]) -> Result<String, String> {
+    const FOUND: &str = "\0found";
+    let mut json = None;
+    quiet_reader_panics();
+    IN_READER.with(|f| f.set(true));
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        each_record(bytes, &mut |record| match record {
+            mcap::records::Record::Metadata(m) if m.name == HEADER_METADATA => {
+                json = m.metadata.get("json").cloned();
+                Err(FOUND.into())
+            }
+            mcap::records::Record::Message { .. } => {
+                Err("no run header before the first message".into())
+            }
+            _ => Ok(()),
+        })
+    }));
+    IN_READER.with(|f| f.set(false));
+    match (outcome, json) {
+        (Ok(Err(e)), Some(j)) if e == FOUND => Ok(j),
+        (Ok(Err(e)), _) if e == FOUND => Err("the run header has no json entry".into()),
+        (Ok(Err(e)), _) => Err(e),
+        (Ok(Ok(())), _) => Err("not an aris recording (no run header)".into()),
+        (Err(_), _) => Err("the MCAP reader failed on a damaged record".into()),
+    }
 }
 
 thread_local! {
@@ -340,9 +383,9 @@ thread_local! {
     static IN_READER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
-/// Keep a panic inside the MCAP reader (on damaged input; [`scan`] reports it as damage)
-/// from printing a panic message: the process-wide hook is wrapped once, and stays silent
-/// only for the thread that is inside the reader.
+/// Keep a panic inside the MCAP record parser (on damaged input; [`scan`] reports it as
+/// damage) from printing a panic message: the process-wide hook is wrapped once, and stays
+/// silent only for the thread that is inside the reader.
 fn quiet_reader_panics() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -355,88 +398,176 @@ fn quiet_reader_panics() {
     });
 }
 
-/// The length of the prefix of `bytes` whose top-level MCAP records (opcode, little-endian
-/// u64 length, body) have sane lengths, and what is wrong after it, if anything. A record
-/// that merely runs past the end (a truncated file) is left to the reader, which reads what
-/// it can of it; a length beyond any file (2^62 bytes) is damage the reader must not see.
-fn well_framed_prefix(bytes: &[u8]) -> (usize, Option<String>) {
-    const MAGIC: usize = 8;
-    const INSANE: u64 = 1 << 62;
-    const MAX_CHUNK: u64 = 1 << 30;
-    let mut at = MAGIC;
-    while at + 9 <= bytes.len() {
-        let mut len = [0u8; 8];
-        len.copy_from_slice(&bytes[at + 1..at + 9]);
-        let len = u64::from_le_bytes(len);
-        if len >= INSANE {
-            return (
-                at,
-                Some(format!(
-                    "damaged: the record at byte {at} claims {len} bytes"
-                )),
-            );
-        }
-        // A chunk (opcode 6) says how large it is uncompressed (body bytes 16..24); the MCAP
-        // reader allocates that much before it looks (found by the fuzzer). Ours are ~1 MB.
-        if bytes[at] == 0x06 && len >= 24 && at + 9 + 24 <= bytes.len() {
-            let mut size = [0u8; 8];
-            size.copy_from_slice(&bytes[at + 9 + 16..at + 9 + 24]);
-            let size = u64::from_le_bytes(size);
-            if size > MAX_CHUNK {
-                return (
-                    at,
-                    Some(format!(
-                        "damaged: the chunk at byte {at} claims {size} bytes uncompressed"
-                    )),
-                );
-            }
-        }
-        match (at as u64).checked_add(9 + len) {
-            Some(next) if next <= bytes.len() as u64 => at = next as usize,
-            _ => break,
-        }
-    }
-    (bytes.len(), None)
+/// The MCAP magic at both ends of a file.
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+/// Opcode of a chunk record.
+const OP_CHUNK: u8 = 0x06;
+/// The largest chunk (uncompressed) we read; ours are about 1 MB.
+const MAX_CHUNK: u64 = 1 << 30;
+
+/// Little-endian u64 at `at`, if there.
+fn u64_at(b: &[u8], at: usize) -> Option<u64> {
+    b.get(at..at.checked_add(8)?)
+        .map(|x| u64::from_le_bytes([x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]]))
 }
 
-fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage), report: &mut ScanReport) {
-    let options = mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs;
-    let records = match mcap::read::ChunkFlattener::new_with_options(bytes, options) {
-        Ok(r) => r,
-        Err(e) => {
-            report.damage = Some(format!("not an MCAP file: {e}"));
-            return;
+/// Little-endian u32 at `at`, if there.
+fn u32_at(b: &[u8], at: usize) -> Option<u32> {
+    b.get(at..at.checked_add(4)?)
+        .map(|x| u32::from_le_bytes([x[0], x[1], x[2], x[3]]))
+}
+
+/// Call `f` with every record of the file, chunks opened. Errors say what is damaged where.
+fn each_record(
+    bytes: &[u8],
+    f: &mut dyn FnMut(mcap::records::Record) -> Result<(), String>,
+) -> Result<(), String> {
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err("not an MCAP file (no MCAP magic at the start)".into());
+    }
+    let mut at = MAGIC.len();
+    while at < bytes.len() {
+        if bytes.len() - at == MAGIC.len() && &bytes[at..] == MAGIC {
+            return Ok(());
         }
-    };
-    let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
-    let mut channels: BTreeMap<u16, (String, String)> = BTreeMap::new();
-    let mut data_end = false;
-    for record in records {
-        let record = match record {
-            Ok(r) => r,
-            Err(e) => {
-                report.damage = Some(format!(
-                    "damaged or truncated after {} messages: {e}",
-                    report.messages
-                ));
-                return;
+        let op = bytes[at];
+        let len = u64_at(bytes, at + 1)
+            .ok_or_else(|| format!("truncated: a partial record header at byte {at}"))?;
+        let start = at + 9;
+        let room = (bytes.len() - start) as u64;
+        if len > room {
+            // The last record, cut short: a chunk gives what it can; anything else is lost.
+            if op == OP_CHUNK {
+                open_chunk(&bytes[start..], true, at, f)?;
             }
-        };
+            return Err(format!(
+                "truncated: the record at byte {at} needs {len} bytes, {room} remain"
+            ));
+        }
+        let body = &bytes[start..start + len as usize];
+        if op == OP_CHUNK {
+            open_chunk(body, false, at, f)?;
+        } else {
+            let record = mcap::read::parse_record(op, body)
+                .map_err(|e| format!("damaged record at byte {at}: {e}"))?;
+            f(record)?;
+        }
+        at = start + len as usize;
+    }
+    Ok(())
+}
+
+/// Decompress one chunk (`partial`: cut short by the end of the file) and hand over its
+/// records.
+fn open_chunk(
+    body: &[u8],
+    partial: bool,
+    at: usize,
+    f: &mut dyn FnMut(mcap::records::Record) -> Result<(), String>,
+) -> Result<(), String> {
+    let bad = |what: &str| format!("damaged chunk at byte {at}: {what}");
+    let uncompressed_size = u64_at(body, 16).ok_or_else(|| bad("short header"))?;
+    let crc = u32_at(body, 24).ok_or_else(|| bad("short header"))?;
+    let name_len = u32_at(body, 28).ok_or_else(|| bad("short header"))? as usize;
+    let name_end = 32usize
+        .checked_add(name_len)
+        .filter(|e| *e <= body.len())
+        .ok_or_else(|| bad("compression name past the end"))?;
+    let compression =
+        std::str::from_utf8(&body[32..name_end]).map_err(|_| bad("compression name"))?;
+    let compressed_size = u64_at(body, name_end).ok_or_else(|| bad("short header"))?;
+    let data_start = name_end + 8;
+    if uncompressed_size > MAX_CHUNK {
+        return Err(bad(&format!(
+            "claims {uncompressed_size} bytes uncompressed"
+        )));
+    }
+    let available = (body.len() - data_start) as u64;
+    if !partial && compressed_size != available {
+        return Err(bad(&format!(
+            "claims {compressed_size} compressed bytes, holds {available}"
+        )));
+    }
+    let data = &body[data_start..data_start + compressed_size.min(available) as usize];
+    let capacity = uncompressed_size as usize;
+    let records = match (compression, partial) {
+        ("", _) => data.to_vec(),
+        ("zstd", false) => {
+            zstd::bulk::decompress(data, capacity).map_err(|e| bad(&format!("zstd: {e}")))?
+        }
+        ("zstd", true) => {
+            // As far as the stream goes; the cut-off tail is dropped below.
+            use std::io::Read;
+            let mut out = Vec::with_capacity(capacity.min(1 << 24));
+            let decoder =
+                zstd::stream::read::Decoder::new(data).map_err(|e| bad(&format!("zstd: {e}")))?;
+            let _ = decoder.take(uncompressed_size).read_to_end(&mut out);
+            out
+        }
+        (other, _) => return Err(bad(&format!("unsupported compression \"{other}\""))),
+    };
+    if !partial {
+        if records.len() as u64 != uncompressed_size {
+            return Err(bad("uncompressed size differs from the header"));
+        }
+        if crc != 0 && crc32fast::hash(&records) != crc {
+            return Err(bad("CRC mismatch"));
+        }
+    }
+    let mut i = 0usize;
+    while i + 9 <= records.len() {
+        let op = records[i];
+        let len = u64_at(&records, i + 1).ok_or_else(|| bad("record header"))?;
+        let room = (records.len() - i - 9) as u64;
+        if len > room {
+            if partial {
+                return Ok(());
+            }
+            return Err(bad(&format!(
+                "an inner record claims {len} bytes, {room} remain"
+            )));
+        }
+        let inner = &records[i + 9..i + 9 + len as usize];
+        let record =
+            mcap::read::parse_record(op, inner).map_err(|e| bad(&format!("inner record: {e}")))?;
+        f(record)?;
+        i += 9 + len as usize;
+    }
+    if i != records.len() && !partial {
+        return Err(bad("trailing bytes"));
+    }
+    Ok(())
+}
+
+/// What [`scan`] has learnt so far: schemas, channels, whether the data section ended.
+#[derive(Default)]
+struct ScanState {
+    schemas: BTreeMap<u16, String>,
+    channels: BTreeMap<u16, (String, String)>,
+    data_end: bool,
+}
+
+impl ScanState {
+    fn record(
+        &mut self,
+        record: mcap::records::Record,
+        visit: &mut impl FnMut(&RecordedMessage),
+        report: &mut ScanReport,
+    ) -> Result<(), String> {
         match record {
             mcap::records::Record::Schema { header, .. } => {
-                schemas.insert(header.id, header.name);
+                self.schemas.insert(header.id, header.name);
             }
             mcap::records::Record::Channel(c) => {
-                let type_name = schemas.get(&c.schema_id).cloned().unwrap_or_default();
-                channels.insert(c.id, (c.topic, type_name));
+                let type_name = self.schemas.get(&c.schema_id).cloned().unwrap_or_default();
+                self.channels.insert(c.id, (c.topic, type_name));
             }
             mcap::records::Record::Message { header, data } => {
-                let Some((topic, type_name)) = channels.get(&header.channel_id) else {
-                    report.damage = Some(format!(
+                let Some((topic, type_name)) = self.channels.get(&header.channel_id) else {
+                    return Err(format!(
                         "message {} refers to channel {} that was never defined",
                         report.messages, header.channel_id
                     ));
-                    return;
                 };
                 let stats = report.topics.entry(topic.clone()).or_default();
                 if stats.count == 0 {
@@ -461,20 +592,10 @@ fn scan_records(bytes: &[u8], visit: &mut impl FnMut(&RecordedMessage), report: 
                     report.end = Some(m.metadata);
                 }
             }
-            mcap::records::Record::DataEnd(_) => data_end = true,
+            mcap::records::Record::DataEnd(_) => self.data_end = true,
             _ => {}
         }
-    }
-    if !data_end && report.damage.is_none() {
-        report.damage = Some(format!(
-            "truncated: the file ends after {} messages without MCAP's data-end record",
-            report.messages
-        ));
-    } else if report.end.is_none() && report.damage.is_none() {
-        report.damage = Some(
-            "the run did not end cleanly: no aris.end record (a stage failed or was stopped)"
-                .into(),
-        );
+        Ok(())
     }
 }
 
@@ -490,8 +611,6 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, RecordingError> {
 mod tests {
     use super::*;
 
-    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
-
     #[test]
     fn a_record_length_near_2_pow_64_is_damage_not_a_panic() {
         // Found by the fuzzer: a metadata record claiming u64::MAX bytes.
@@ -501,7 +620,7 @@ mod tests {
         bytes.extend_from_slice(&[0u8; 64]);
         let report = scan(&bytes, |_| panic!("no message here"));
         let damage = report.damage.clone().expect("damage reported");
-        assert!(damage.contains("claims"), "{damage}");
+        assert!(damage.contains("needs"), "{damage}");
         assert!(report.header("x").is_err());
     }
 

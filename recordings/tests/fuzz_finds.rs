@@ -8,6 +8,12 @@ fn a_chunk_whose_inner_record_claims_an_impossible_length_is_damage() {
     let bytes = include_bytes!("fixtures/fuzz-inner-record-length.mcap");
     let report = scan(bytes, |_| {});
     let damage = report.damage.expect("damage reported");
-    assert!(damage.contains("damaged"), "{damage}");
-    assert!(report.header_json.is_some(), "the header before the damage is read");
+    assert!(
+        damage.contains("truncated") || damage.contains("damaged"),
+        "{damage}"
+    );
+    assert!(
+        report.header_json.is_some(),
+        "the header before the damage is read"
+    );
 }
