@@ -17,3 +17,11 @@ fn a_chunk_whose_inner_record_claims_an_impossible_length_is_damage() {
         "the header before the damage is read"
     );
 }
+
+#[test]
+fn a_cut_chunk_whose_inner_record_claims_an_enormous_allocation_is_damage() {
+    let bytes = include_bytes!("fixtures/fuzz-inner-alloc.mcap");
+    let report = scan(bytes, |_| {});
+    assert!(report.damage.is_some());
+    assert!(!report.is_complete());
+}
