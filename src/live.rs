@@ -399,6 +399,29 @@ impl Inbox {
     }
 }
 
+/// Take every message of every input until all have ended, round robin (a bounded number
+/// per input per turn, so that no stream starves and no producer waits on another's).
+fn drain(inputs: &mut [Inbox], mut take: impl FnMut(Stream, Frame) -> Result<()>) -> Result<()> {
+    let mut idle = 0;
+    while inputs.iter().any(|i| !i.ended) {
+        let mut got = false;
+        for inbox in inputs.iter_mut() {
+            for _ in 0..BUFFER {
+                let Some(f) = inbox.try_recv()? else { break };
+                got = true;
+                take(inbox.stream, f)?;
+            }
+        }
+        if got {
+            idle = 0;
+        } else {
+            stopped()?;
+            pause(&mut idle);
+        }
+    }
+    Ok(())
+}
+
 /// Back off while nothing arrives: yield first, then sleep up to a millisecond.
 fn pause(idle: &mut u32) {
     *idle += 1;
@@ -598,39 +621,25 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                 None => crate::export::ExportKinds::default(),
             };
             let mut taps = Taps::new(&s, &header, export.fitsidi || export.uvfits)?;
-            let mut idle = 0;
-            while inputs.iter().any(|i| !i.ended) {
-                let mut got = false;
-                for inbox in &mut inputs {
-                    // Take what is there, a bounded number per turn, so no stream starves.
-                    for _ in 0..BUFFER {
-                        let Some(f) = inbox.try_recv()? else { break };
-                        got = true;
-                        fault.at(f.t_s);
-                        let err = |e| anyhow!("{:?}: {e}", inbox.stream);
-                        match inbox.stream {
-                            Stream::Station(_) => taps
-                                .samples
-                                .add(&decode::<StationSample>(&f.bytes).map_err(err)?),
-                            Stream::Fringes => taps
-                                .fringes
-                                .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?)?,
-                            Stream::Calibrated => {
-                                let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
-                                progress.at(b.t_s)?;
-                                taps.imaging.add(&b)?;
-                            }
-                            Stream::Solutions => {}
-                        }
+            drain(&mut inputs, |stream, f| {
+                fault.at(f.t_s);
+                let err = |e| anyhow!("{stream:?}: {e}");
+                match stream {
+                    Stream::Station(_) => taps
+                        .samples
+                        .add(&decode::<StationSample>(&f.bytes).map_err(err)?),
+                    Stream::Fringes => taps
+                        .fringes
+                        .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?)?,
+                    Stream::Calibrated => {
+                        let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
+                        progress.at(b.t_s)?;
+                        taps.imaging.add(&b)?;
                     }
+                    Stream::Solutions => {}
                 }
-                if got {
-                    idle = 0;
-                } else {
-                    stopped()?;
-                    pause(&mut idle);
-                }
-            }
+                Ok(())
+            })?;
             let mut timing = BTreeMap::new();
             timing.insert("stream_s", t0.elapsed().as_secs_f64());
             let result = taps.finish(&s, header, timing)?;
@@ -655,35 +664,18 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                 &header,
                 crate::pipeline::epoch_unix_ns(&s)?,
             )?;
-            let mut idle = 0;
-            let outcome = (|| -> Result<()> {
-                while inputs.iter().any(|i| !i.ended) {
-                    let mut got = false;
-                    for inbox in &mut inputs {
-                        for _ in 0..BUFFER {
-                            let Some(f) = inbox.try_recv()? else { break };
-                            got = true;
-                            fault.at(f.t_s);
-                            if inbox.stream == Stream::Fringes {
-                                progress.at(f.t_s)?;
-                            }
-                            session.write(&Emitted {
-                                stream: inbox.stream,
-                                seq: f.seq,
-                                t_s: f.t_s,
-                                bytes: f.bytes,
-                            })?;
-                        }
-                    }
-                    if got {
-                        idle = 0;
-                    } else {
-                        stopped()?;
-                        pause(&mut idle);
-                    }
+            let outcome = drain(&mut inputs, |stream, f| {
+                fault.at(f.t_s);
+                if stream == Stream::Fringes {
+                    progress.at(f.t_s)?;
                 }
-                Ok(())
-            })();
+                session.write(&Emitted {
+                    stream,
+                    seq: f.seq,
+                    t_s: f.t_s,
+                    bytes: f.bytes,
+                })
+            });
             // Close the file in every case: what was recorded stays readable.
             session.finish(outcome.is_ok())?;
             outcome?;
