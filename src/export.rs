@@ -178,7 +178,18 @@ pub fn write(dir: &Path, s: &Settings, r: &RunResult, kinds: ExportKinds) -> Res
             ),
             ("calibrator", &calibrator, &kept.calibrator, false),
         ];
+        // In multi-frequency phase referencing the calibrator's file is in its own band.
+        let calibrator_setup = Setup {
+            channel_frequencies_hz: s.calibrator_channel_frequencies_hz(),
+            channel_width_hz: s.calibrator_channel_width_hz(),
+            ..setup.clone()
+        };
         for (stem, source, visibilities, phase_referenced) in sets {
+            let setup = if stem == "calibrator" {
+                &calibrator_setup
+            } else {
+                &setup
+            };
             if visibilities.is_empty() {
                 bail!("{stem}: the run produced no visibilities to export");
             }
@@ -189,13 +200,13 @@ pub fn write(dir: &Path, s: &Settings, r: &RunResult, kinds: ExportKinds) -> Res
             };
             if kinds.fitsidi {
                 let name = format!("{stem}.idifits");
-                exchange::fitsidi::write(&dir.join(&name), &setup, &data)
+                exchange::fitsidi::write(&dir.join(&name), setup, &data)
                     .with_context(|| format!("writing {name}"))?;
                 written.push(name);
             }
             if kinds.uvfits {
                 let name = format!("{stem}.uvfits");
-                exchange::uvfits::write(&dir.join(&name), &setup, &data)
+                exchange::uvfits::write(&dir.join(&name), setup, &data)
                     .with_context(|| format!("writing {name}"))?;
                 written.push(name);
             }

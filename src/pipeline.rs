@@ -201,6 +201,10 @@ pub fn array_config(s: &Settings) -> ArrayConfig {
                 code: code.clone(),
                 sefd_zenith_jy: s.ground_sefd_zenith_jy,
                 zenith_opacity: s.zenith_opacity,
+                calibrator_band: (
+                    s.calibrator_ground_sefd_zenith_jy(),
+                    s.calibrator_zenith_opacity(),
+                ),
                 elevation_limit_rad: s.elevation_limit_rad,
             })
             .collect(),
@@ -243,6 +247,11 @@ pub fn correlator_config(s: &Settings, n_stations: usize) -> CorrelatorConfig {
         sources: source_fields(s),
         seed: s.seed,
         thermal_noise: s.thermal_noise,
+        calibrator_band: s.separate_calibrator_band().then(|| correlator::Band {
+            channel_frequencies_hz: s.calibrator_channel_frequencies_hz(),
+            channel_width_hz: s.calibrator_channel_width_hz(),
+            reference_frequency_hz: s.calibrator_sky_frequency_hz(),
+        }),
     }
 }
 

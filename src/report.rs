@@ -182,6 +182,14 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
         s.schedule.cycle_s,
         s.seed
     );
+    if s.multi_frequency() {
+        let _ = writeln!(
+            out,
+            "  multi-frequency phase referencing: calibrator at {:.1} GHz, its connected phases scaled by nu_t / nu_c = {:.4}",
+            s.calibrator_sky_frequency_hz() / 1e9,
+            s.frequency_ratio()
+        );
+    }
     let _ = writeln!(
         out,
         "\n  RMS target phase per baseline (deg): the 1-s fringe phase with thermal noise,"

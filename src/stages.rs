@@ -165,7 +165,7 @@ impl CalibratorStage {
     /// The calibrator of the configured switching schedule.
     pub fn new(s: &Settings) -> Self {
         CalibratorStage {
-            calibrator: Calibrator::new(s.schedule),
+            calibrator: Calibrator::new(s.schedule).with_frequency_ratio(s.frequency_ratio()),
             seq: 0,
         }
     }
@@ -277,7 +277,8 @@ pub struct FringeTap {
     series: BTreeMap<[u16; 2], BaselineSeries>,
     uv: Vec<UvPoint>,
     space: Vec<bool>,
-    nu0: f64,
+    /// nu_0 of each source's band (target, calibrator).
+    nu0: [f64; 2],
 }
 
 impl FringeTap {
@@ -287,14 +288,14 @@ impl FringeTap {
             raw: keep.then(|| {
                 [
                     exchange::VisibilitySet::new(s.channels),
-                    exchange::VisibilitySet::new(s.channels),
+                    exchange::VisibilitySet::new(s.calibrator_channels()),
                 ]
             }),
             before: BTreeMap::new(),
             series: BTreeMap::new(),
             uv: Vec::new(),
             space: is_space(header),
-            nu0: s.sky_frequency_hz,
+            nu0: [s.sky_frequency_hz, s.calibrator_sky_frequency_hz()],
         }
     }
 
@@ -314,7 +315,7 @@ impl FringeTap {
             let error = wrap(correlator::error_phase_rad(
                 f.delay_error_s,
                 f.tec_error,
-                self.nu0,
+                self.nu0[f.source.index()],
             ));
             if f.t_s.is_multiple_of(UV_SAMPLE_S) {
                 self.uv.push(UvPoint {

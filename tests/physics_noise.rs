@@ -66,6 +66,7 @@ fn space_solutions(s: &Settings) -> Vec<CalSolution> {
         sources: fields,
         seed: s.seed,
         thermal_noise: true,
+        calibrator_band: None,
     })
     .expect("the correlator configuration is valid");
     let mut calibrator = Calibrator::new(s.schedule);

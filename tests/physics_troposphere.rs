@@ -124,6 +124,7 @@ impl Chain {
             sources: fields,
             seed: s.seed,
             thermal_noise: false,
+            calibrator_band: None,
         })
         .expect("the correlator configuration is valid");
         Chain {

@@ -21,6 +21,22 @@
 //! [`recordings::Flags::NO_CALIBRATION`], uncompensated: eq 4-5 has nothing to interpolate.
 //!
 //! Phases are in radians; the vector-averaged phases are in (-pi, pi].
+//!
+//! Multi-frequency phase referencing (section 5.1): when the calibrator is observed at
+//! nu_c != nu_t ([`Calibrator::with_frequency_ratio`], r = nu_t / nu_c), its phases are scaled
+//! by r before eq 4-5. A wrapped phase cannot be scaled by a non-integer ratio (r (phi + 2 pi)
+//! is not r phi modulo 2 pi), so each baseline keeps a *connected* calibrator phase: each
+//! scan's phase is connected to the previous scan's by the same rule as Phi_adj (the step of
+//! at most pi at nu_c), and a baseline's track restarts, from the wrapped phase, after a
+//! cycle without a calibrator scan. The line of eq 4-5 then runs from r C_n to r C_{n+1}
+//! with no further adjustment, and `phase_adjust_rad` reports r Phi_adj. The first phase of
+//! a track is known only modulo 2 pi: its k unknown whole turns leave on the target an
+//! offset of r 2 pi k modulo 2 pi, i.e. 2 pi k (r - round r), constant along the track. It
+//! vanishes for an integer ratio (e.g. 43 / 21.5 GHz), which is why source-frequency phase
+//! referencing chooses such ratios; with 43 / 22 GHz (r = 1.955) it is 0.29 rad per turn.
+//! Resolving k needs the absolute delay (a group-delay solution far better than
+//! 1 / (nu_c |r - round r|)), which this stage does not model. With r = 1 the stage is
+//! exactly the ordinary one above.
 
 #![deny(missing_docs)]
 
@@ -105,6 +121,10 @@ struct BaselineState {
     accumulating: BTreeMap<u32, ScanSum>,
     /// Target fringes waiting for the calibrator scan after them, by cycle.
     waiting: BTreeMap<u32, Vec<Fringe>>,
+    /// Multi-frequency referencing: the last solved cycle and its connected phase C_n.
+    track: Option<(u32, f64)>,
+    /// Connected phases of the solved scans, by cycle (pruned with `solved`).
+    connected: BTreeMap<u32, f64>,
 }
 
 /// The calibrator stage.
@@ -115,6 +135,8 @@ pub struct Calibrator {
     last_t: Option<u32>,
     seq_solutions: u64,
     seq_calibrated: u64,
+    /// nu_target / nu_calibrator (1 in ordinary phase referencing).
+    ratio: f64,
 }
 
 /// Phase in (-pi, pi].
@@ -145,7 +167,23 @@ impl Calibrator {
             last_t: None,
             seq_solutions: 0,
             seq_calibrated: 0,
+            ratio: 1.0,
         }
+    }
+
+    /// Multi-frequency phase referencing: the calibrator is observed at nu_c and the target at
+    /// nu_t = `ratio` nu_c; the calibrator's connected phases are scaled by `ratio` (see the
+    /// module overview). A ratio of exactly 1 is ordinary phase referencing.
+    ///
+    /// # Panics
+    /// If `ratio` is not finite and positive (a contract violation by the caller).
+    pub fn with_frequency_ratio(mut self, ratio: f64) -> Self {
+        assert!(
+            ratio.is_finite() && ratio > 0.0,
+            "frequency ratio must be positive"
+        );
+        self.ratio = ratio;
+        self
     }
 
     /// Take one fringe; return what became complete.
@@ -243,6 +281,17 @@ impl Calibrator {
                     n_samples: acc.seconds,
                 });
                 state.solved.insert(n, (phase, centre));
+                if self.ratio != 1.0 {
+                    let c = match state.track {
+                        Some((m, c_m)) if m + 1 == n => {
+                            let w = wrap(c_m);
+                            c_m + (phase - w) + phase_adjustment(w, phase)
+                        }
+                        _ => phase,
+                    };
+                    state.track = Some((n, c));
+                    state.connected.insert(n, c);
+                }
             }
             // A target scan n is ready once calibrator scan n+1 can no longer grow.
             let waiting: Vec<u32> = state
@@ -255,8 +304,9 @@ impl Calibrator {
                 let Some(fringes) = state.waiting.remove(&n) else {
                     continue;
                 };
+                let ratio = self.ratio;
                 let line = match (state.solved.get(&n), state.solved.get(&(n + 1))) {
-                    (Some(&(phi_n, t_n)), Some(&(phi_next, t_next))) => {
+                    (Some(&(phi_n, t_n)), Some(&(phi_next, t_next))) if ratio == 1.0 => {
                         let adjust = phase_adjustment(phi_n, phi_next);
                         Some(Line {
                             phi_n,
@@ -265,10 +315,22 @@ impl Calibrator {
                             adjust,
                         })
                     }
+                    (Some(&(phi_n, t_n)), Some(&(phi_next, t_next))) => {
+                        match (state.connected.get(&n), state.connected.get(&(n + 1))) {
+                            (Some(&c_n), Some(&c_next)) => Some(Line {
+                                phi_n: ratio * c_n,
+                                t_n,
+                                slope: ratio * (c_next - c_n) / (t_next - t_n),
+                                adjust: ratio * ((c_next - c_n) - (phi_next - phi_n)),
+                            }),
+                            _ => None,
+                        }
+                    }
                     _ => None,
                 };
                 ready.extend(fringes.into_iter().map(|f| (f, line)));
                 state.solved.retain(|&k, _| k > n);
+                state.connected.retain(|&k, _| k > n);
             }
         }
         for s in out.solutions.iter_mut() {

@@ -14,6 +14,12 @@
 //! `SEFD_ij / (eta sqrt(2 dnu_ch tau))`, `SEFD_ij` the geometric mean of the two SEFDs at the
 //! observing elevations, `dnu_ch = dnu / M` and `tau` the 1-s integration. All in jansky.
 //!
+//! In multi-frequency phase referencing (section 5.1) the calibrator is observed in its own
+//! band ([`CorrelatorConfig::calibrator_band`]): its fringes are formed at its own channel
+//! frequencies with the same eqs 4-1 to 4-3 (non-dispersive phase `-2 pi nu_c tau`,
+//! dispersive phase `+2 pi kappa TEC / (c nu_c)`), its visibility at its own `nu_0`, and its
+//! noise from its own SEFDs (which the stations report per source) and channel width.
+//!
 //! The correlator's a priori delay model is taken as perfect except for the delay errors the
 //! stations report; geometry enters only through (u, v, w).
 
@@ -42,6 +48,17 @@ pub struct SourceField {
     pub model: SourceModel,
 }
 
+/// A band other than the target's, in which the calibrator is observed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Band {
+    /// Sky frequency of each channel, Hz.
+    pub channel_frequencies_hz: Vec<f64>,
+    /// Width of one channel, Hz.
+    pub channel_width_hz: f64,
+    /// The frequency nu_0 at which V is evaluated (the IF band edge), Hz.
+    pub reference_frequency_hz: f64,
+}
+
 /// Everything the correlator needs, fixed before samples flow.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CorrelatorConfig {
@@ -63,6 +80,27 @@ pub struct CorrelatorConfig {
     pub seed: u64,
     /// Add thermal noise (switch off to study the propagation errors alone).
     pub thermal_noise: bool,
+    /// The calibrator's own band (multi-frequency phase referencing, section 5.1), or `None`
+    /// when it is observed in the target's band.
+    pub calibrator_band: Option<Band>,
+}
+
+impl CorrelatorConfig {
+    /// (channel frequencies, channel width, nu_0) of the band `role` is observed in.
+    fn band(&self, role: SourceRole) -> (&[f64], f64, f64) {
+        match (role, &self.calibrator_band) {
+            (SourceRole::Calibrator, Some(b)) => (
+                &b.channel_frequencies_hz,
+                b.channel_width_hz,
+                b.reference_frequency_hz,
+            ),
+            _ => (
+                &self.channel_frequencies_hz,
+                self.channel_width_hz,
+                self.reference_frequency_hz,
+            ),
+        }
+    }
 }
 
 /// What can go wrong in the correlator: all are violations of the stream contract.
@@ -129,17 +167,26 @@ impl Correlator {
                 cfg.n_stations
             )));
         }
-        if cfg.channel_frequencies_hz.is_empty() {
-            return Err(CorrelatorError::Config("no frequency channels".into()));
-        }
-        if cfg
-            .channel_frequencies_hz
-            .iter()
-            .any(|f| !(f.is_finite() && *f > 0.0))
-        {
-            return Err(CorrelatorError::Config(
-                "channel frequencies must be positive".into(),
-            ));
+        for role in SourceRole::BOTH {
+            let (freqs, width, nu0) = cfg.band(role);
+            if freqs.is_empty() {
+                return Err(CorrelatorError::Config(format!(
+                    "no frequency channels for the {}",
+                    role.name()
+                )));
+            }
+            if freqs.iter().any(|f| !(f.is_finite() && *f > 0.0)) || !(nu0 > 0.0) {
+                return Err(CorrelatorError::Config(format!(
+                    "channel frequencies of the {} must be positive",
+                    role.name()
+                )));
+            }
+            if !(width > 0.0) {
+                return Err(CorrelatorError::Config(format!(
+                    "channel width of the {} must be positive",
+                    role.name()
+                )));
+            }
         }
         if !(cfg.eta > 0.0 && cfg.eta <= 1.0) {
             return Err(CorrelatorError::Config(format!(
@@ -152,7 +199,13 @@ impl Correlator {
                 "channel width and integration time must be positive".into(),
             ));
         }
-        let m = cfg.channel_frequencies_hz.len();
+        // The noise stream of a baseline advances by the larger band's channels per second
+        // (target and calibrator never share a second).
+        let m = SourceRole::BOTH
+            .iter()
+            .map(|&role| cfg.band(role).0.len())
+            .max()
+            .unwrap_or(1);
         let mut noise = Vec::new();
         for i in 0..cfg.n_stations {
             for j in i + 1..cfg.n_stations {
@@ -227,7 +280,6 @@ impl Correlator {
 
     fn correlate_second(&mut self, t: u32, samples: &[StationSample], out: &mut Vec<Fringe>) {
         let n = samples.len();
-        let m = self.cfg.channel_frequencies_hz.len();
         let mut b = 0;
         for i in 0..n {
             for j in i + 1..n {
@@ -241,7 +293,7 @@ impl Correlator {
                 if !(si.data_flags() | sj.data_flags()).is_good() {
                     continue;
                 }
-                let mut f = fringe(&self.cfg, t, role, si, sj, noise, m);
+                let mut f = fringe(&self.cfg, t, role, si, sj, noise);
                 f.seq = self.seq;
                 self.seq += 1;
                 out.push(f);
@@ -268,9 +320,10 @@ fn fringe(
     si: &StationSample,
     sj: &StationSample,
     noise: &mut BaselineNoise,
-    m: usize,
 ) -> Fringe {
     let src = &cfg.sources[role.index()];
+    let (channel_frequencies_hz, channel_width_hz, reference_frequency_hz) = cfg.band(role);
+    let m = channel_frequencies_hz.len();
     // The baseline vector r_j - r_i, as in the Measurement Set convention (CASA).
     let bvec = [
         sj.position_gcrs_m[0] - si.position_gcrs_m[0],
@@ -278,20 +331,19 @@ fn fringe(
         sj.position_gcrs_m[2] - si.position_gcrs_m[2],
     ];
     let uvw_m = recordings::geometry::uvw(bvec, src.ra_rad, src.dec_rad);
-    let to_lambda = cfg.reference_frequency_hz / SPEED_OF_LIGHT_M_S;
+    let to_lambda = reference_frequency_hz / SPEED_OF_LIGHT_M_S;
     let model = src
         .model
         .visibility(uvw_m[0] * to_lambda, uvw_m[1] * to_lambda);
     let (li, lj) = (&si.los[role.index()], &sj.los[role.index()]);
     let tau = li.delay.nondispersive_s() - lj.delay.nondispersive_s();
     let tec = li.delay.tec() - lj.delay.tec();
-    let mut vis: Vec<Complex> = cfg
-        .channel_frequencies_hz
+    let mut vis: Vec<Complex> = channel_frequencies_hz
         .iter()
         .map(|&nu| model * Complex::from_polar(1.0, error_phase_rad(tau, tec, nu)))
         .collect();
     let sefd = (li.sefd_jy * lj.sefd_jy).sqrt();
-    let sigma_jy = sefd / (cfg.eta * (2.0 * cfg.channel_width_hz * cfg.integration_s).sqrt());
+    let sigma_jy = sefd / (cfg.eta * (2.0 * channel_width_hz * cfg.integration_s).sqrt());
     if cfg.thermal_noise {
         noise.fill(t, sigma_jy, &mut vis[..m]);
     }

@@ -40,6 +40,7 @@ fn fringe_phases_follow_eqs_4_1_and_4_2_per_channel() {
         sources: [field.clone(), field],
         seed: 1,
         thermal_noise: false,
+        calibrator_band: None,
     })
     .unwrap();
     // Station 0: 1e-11 s of troposphere and 1 TECU; station 1: 3e-12 s of position error.

@@ -47,6 +47,16 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         include_str!("presets/cycle-40s.toml"),
     ),
     (
+        "mfpr-43-22",
+        "multi-frequency phase referencing: target 43 GHz, calibrator 22 GHz",
+        include_str!("presets/mfpr-43-22.toml"),
+    ),
+    (
+        "mfpr-43-8",
+        "multi-frequency phase referencing: target 43 GHz, calibrator 8.4 GHz",
+        include_str!("presets/mfpr-43-8.toml"),
+    ),
+    (
         "fig4-6",
         "figure 4-6: one space baseline, 0.3 / 1 Jy, C_w = 1",
         include_str!("presets/fig4-6.toml"),
@@ -135,6 +145,40 @@ impl From<ConfigError> for ConfigErrors {
     }
 }
 
+/// Keys a layer may add although the default does not have them: the calibrator band of
+/// multi-frequency phase referencing (section 5.1). They stay out of the default so that an
+/// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
+/// are written `[]`.
+pub const OPTIONAL_KEYS: &[&str] = &[
+    "frequency.calibrator_sky_frequency",
+    "frequency.calibrator_bandwidth",
+    "frequency.calibrator_channels",
+    "ground.calibrator_sefd_zenith",
+    "ground.calibrator_zenith_opacity",
+    "space[].calibrator_sefd",
+];
+
+/// `space[3].sefd` -> `space[].sefd`.
+fn without_indices(path: &str) -> String {
+    let mut out = String::with_capacity(path.len());
+    let mut in_index = false;
+    for c in path.chars() {
+        match c {
+            '[' => {
+                in_index = true;
+                out.push('[');
+            }
+            ']' => {
+                in_index = false;
+                out.push(']');
+            }
+            _ if in_index => {}
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
 fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, ConfigError> {
     text.parse::<toml::Table>()
         .map_err(|e| ConfigError::Syntax {
@@ -156,6 +200,10 @@ fn merge(
         } else {
             format!("{path}.{key}")
         };
+        if !base.contains_key(&key) && OPTIONAL_KEYS.contains(&without_indices(&full).as_str()) {
+            base.insert(key, value);
+            continue;
+        }
         let Some(slot) = base.get_mut(&key) else {
             let known: Vec<&str> = base.keys().map(String::as_str).collect();
             let hint = match closest(&key, &known) {
@@ -349,5 +397,47 @@ mod tests {
         let gm = (s.space[0].sefd_jy * s.ground_sefd_zenith_jy).sqrt();
         assert!((s.target.flux_jy / gm - 1e-5).abs() < 1e-8);
         assert!((s.calibrator.flux_jy / gm - 1e-4).abs() < 1e-7);
+    }
+
+    #[test]
+    fn multi_frequency_keys_are_optional_and_checked() {
+        let (s, text) = load(&Sources::default()).unwrap();
+        assert!(!s.multi_frequency());
+        assert_eq!(s.frequency_ratio(), 1.0);
+        assert!(!text.contains("calibrator_sky_frequency"));
+        let presets = vec!["mfpr-43-22".to_string()];
+        let (s, _) = load(&Sources {
+            presets: &presets,
+            file: None,
+        })
+        .unwrap();
+        assert!(s.multi_frequency());
+        assert!((s.frequency_ratio() - 43.0 / 22.0).abs() < 1e-12);
+        assert_eq!(s.space[0].calibrator_sefd_jy, Some(2353.0));
+        // Another frequency without the SEFDs there: both keys named.
+        let e = load_text(
+            "[frequency]\ncalibrator_sky_frequency = \"22 GHz\"\n",
+            "t.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("ground.calibrator_sefd_zenith"), "{e}");
+        assert!(e.contains("space[0].calibrator_sefd"), "{e}");
+        let e = load_text(
+            "[frequency]\ncalibrator_sky_frequency = \"22 m\"\ncalibrator_channels = 0\n",
+            "t.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("frequency.calibrator_sky_frequency"), "{e}");
+        assert!(e.contains("frequency.calibrator_channels"), "{e}");
+        // A typing mistake is still an unknown key.
+        let e = load_text(
+            "[frequency]\ncalibrator_sky_frequncy = \"22 GHz\"\n",
+            "t.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("unknown key"), "{e}");
     }
 }

@@ -72,6 +72,13 @@ pub struct RawFrequency {
     pub bandwidth: String,
     pub channels: i64,
     pub eta: f64,
+    /// Multi-frequency phase referencing (optional keys, absent from the default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_sky_frequency: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_bandwidth: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_channels: Option<i64>,
 }
 
 /// `[schedule]`.
@@ -91,6 +98,11 @@ pub struct RawGround {
     pub elevation_limit: String,
     pub sefd_zenith: String,
     pub zenith_opacity: f64,
+    /// The calibrator's band in multi-frequency phase referencing (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_sefd_zenith: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_zenith_opacity: Option<f64>,
 }
 
 /// One `[[space]]` antenna.
@@ -99,6 +111,9 @@ pub struct RawGround {
 pub struct RawSpace {
     pub name: String,
     pub sefd: String,
+    /// The SEFD on the calibrator in multi-frequency phase referencing (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_sefd: Option<String>,
     pub inclination: String,
     pub raan: String,
     pub argument_of_perigee: String,

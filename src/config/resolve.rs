@@ -99,6 +99,10 @@ pub struct Settings {
     pub channels: usize,
     /// Coherence factor eta.
     pub eta: f64,
+    /// The calibrator's band: its band-edge sky frequency, bandwidth and channels. Equal to
+    /// the target's in ordinary phase referencing; in multi-frequency phase referencing
+    /// (section 5.1) the calibrator is observed at its own frequency.
+    pub calibrator_band: CalibratorBand,
     /// The switching schedule.
     pub schedule: SwitchingSchedule,
     /// Ground antenna codes, in stream order (ground first, then space).
@@ -123,7 +127,98 @@ pub struct Settings {
     pub imaging: ImagingSettings,
 }
 
+/// The band the calibrator is observed in (section 5.1, multi-frequency phase referencing):
+/// each value `None` is the target's (read them through the [`Settings`] accessors, so that
+/// a change of the target's value carries over).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CalibratorBand {
+    /// Band-edge sky frequency nu_0 of the calibrator, Hz.
+    pub sky_frequency_hz: Option<f64>,
+    /// IF bandwidth, Hz.
+    pub bandwidth_hz: Option<f64>,
+    /// Number of channels.
+    pub channels: Option<usize>,
+    /// Zenith SEFD of the ground antennas on the calibrator, Jy.
+    pub ground_sefd_zenith_jy: Option<f64>,
+    /// Zenith opacity at the calibrator's frequency.
+    pub zenith_opacity: Option<f64>,
+}
+
 impl Settings {
+    /// Band-edge sky frequency of the calibrator's band, Hz.
+    pub fn calibrator_sky_frequency_hz(&self) -> f64 {
+        self.calibrator_band
+            .sky_frequency_hz
+            .unwrap_or(self.sky_frequency_hz)
+    }
+
+    /// Bandwidth of the calibrator's band, Hz.
+    pub fn calibrator_bandwidth_hz(&self) -> f64 {
+        self.calibrator_band
+            .bandwidth_hz
+            .unwrap_or(self.bandwidth_hz)
+    }
+
+    /// Channels of the calibrator's band.
+    pub fn calibrator_channels(&self) -> usize {
+        self.calibrator_band.channels.unwrap_or(self.channels)
+    }
+
+    /// Zenith SEFD of the ground antennas on the calibrator, Jy.
+    pub fn calibrator_ground_sefd_zenith_jy(&self) -> f64 {
+        self.calibrator_band
+            .ground_sefd_zenith_jy
+            .unwrap_or(self.ground_sefd_zenith_jy)
+    }
+
+    /// Zenith opacity on the calibrator.
+    pub fn calibrator_zenith_opacity(&self) -> f64 {
+        self.calibrator_band
+            .zenith_opacity
+            .unwrap_or(self.zenith_opacity)
+    }
+
+    /// Whether the calibrator is observed at another frequency than the target (section 5.1).
+    pub fn multi_frequency(&self) -> bool {
+        self.calibrator_sky_frequency_hz() != self.sky_frequency_hz
+    }
+
+    /// The ratio nu_target / nu_calibrator (band edges) by which the calibrator's connected
+    /// phases are scaled before the interpolation of eq 4-5; exactly 1 in ordinary phase
+    /// referencing.
+    pub fn frequency_ratio(&self) -> f64 {
+        if self.multi_frequency() {
+            self.sky_frequency_hz / self.calibrator_sky_frequency_hz()
+        } else {
+            1.0
+        }
+    }
+
+    /// Whether the calibrator's band differs from the target's in frequency, bandwidth or
+    /// channels (then the correlator forms its fringes in that band).
+    pub fn separate_calibrator_band(&self) -> bool {
+        self.multi_frequency()
+            || self.calibrator_bandwidth_hz() != self.bandwidth_hz
+            || self.calibrator_channels() != self.channels
+    }
+
+    /// Channel sky frequencies of the calibrator's band, Hz.
+    pub fn calibrator_channel_frequencies_hz(&self) -> Vec<f64> {
+        let (nu0, bw, m_total) = (
+            self.calibrator_sky_frequency_hz(),
+            self.calibrator_bandwidth_hz(),
+            self.calibrator_channels(),
+        );
+        (0..m_total)
+            .map(|m| nu0 + m as f64 / m_total as f64 * bw)
+            .collect()
+    }
+
+    /// Width of one channel of the calibrator's band, Hz.
+    pub fn calibrator_channel_width_hz(&self) -> f64 {
+        self.calibrator_bandwidth_hz() / self.calibrator_channels() as f64
+    }
+
     /// Switch off every geometric error (station positions, EOP, calibrator position, OD):
     /// for studies of the other components alone.
     pub fn without_geometric_errors(&mut self) {
@@ -551,6 +646,46 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         );
     }
 
+    // The calibrator's band (multi-frequency phase referencing, section 5.1): every key
+    // defaults to the target's value.
+    let cal_sky_frequency_hz = match &f.calibrator_sky_frequency {
+        Some(text) => r.ranged(
+            "frequency.calibrator_sky_frequency",
+            text,
+            Frequency,
+            |v| (1e8..=1e12).contains(&v),
+            "must be between 100 MHz and 1000 GHz",
+        ),
+        None => sky_frequency_hz,
+    };
+    let cal_bandwidth_hz = match &f.calibrator_bandwidth {
+        Some(text) => r.ranged(
+            "frequency.calibrator_bandwidth",
+            text,
+            Frequency,
+            positive,
+            "must be positive",
+        ),
+        None => bandwidth_hz,
+    };
+    if cal_sky_frequency_hz.is_finite()
+        && cal_bandwidth_hz.is_finite()
+        && cal_bandwidth_hz >= cal_sky_frequency_hz
+    {
+        r.fail(
+            "frequency.calibrator_bandwidth",
+            "must be smaller than the calibrator's sky frequency",
+        );
+    }
+    let cal_channels = f.calibrator_channels.unwrap_or(f.channels);
+    if !(1..=65536).contains(&cal_channels) {
+        r.fail(
+            "frequency.calibrator_channels",
+            format!("{cal_channels} channels: must be 1 to 65536"),
+        );
+    }
+    let multi_frequency = cal_sky_frequency_hz != sky_frequency_hz;
+
     // [schedule]
     let sc = &raw.schedule;
     let cycle = r.whole_seconds("schedule.cycle", &sc.cycle);
@@ -614,6 +749,31 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             format!("{}: must be from 0 to 5", g.zenith_opacity),
         );
     }
+    let cal_ground_sefd = match &g.calibrator_sefd_zenith {
+        Some(text) => r.ranged(
+            "ground.calibrator_sefd_zenith",
+            text,
+            FluxDensity,
+            positive,
+            "must be positive",
+        ),
+        None => {
+            if multi_frequency {
+                r.fail(
+                    "ground.calibrator_sefd_zenith",
+                    "the calibrator is observed at another frequency than the target (frequency.calibrator_sky_frequency): give the ground antennas' zenith SEFD at that frequency",
+                );
+            }
+            ground_sefd
+        }
+    };
+    let cal_opacity = g.calibrator_zenith_opacity.unwrap_or(g.zenith_opacity);
+    if !(cal_opacity >= 0.0 && cal_opacity < 5.0) {
+        r.fail(
+            "ground.calibrator_zenith_opacity",
+            format!("{cal_opacity}: must be from 0 to 5"),
+        );
+    }
 
     // [[space]]
     let mut space = Vec::new();
@@ -662,6 +822,31 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             perigee_time_s: r.quantity(&key("perigee_time"), &sp.perigee_time, Time),
         };
         let link = space_link(&mut r, sp, &key);
+        let sefd_jy = r.ranged(
+            &key("sefd"),
+            &sp.sefd,
+            FluxDensity,
+            positive,
+            "must be positive",
+        );
+        let calibrator_sefd_jy = match &sp.calibrator_sefd {
+            Some(text) => Some(r.ranged(
+                &key("calibrator_sefd"),
+                text,
+                FluxDensity,
+                positive,
+                "must be positive",
+            )),
+            None => {
+                if multi_frequency {
+                    r.fail(
+                        &key("calibrator_sefd"),
+                        "the calibrator is observed at another frequency than the target (frequency.calibrator_sky_frequency): give this antenna's SEFD at that frequency",
+                    );
+                }
+                None
+            }
+        };
         let s = SpaceSettings {
             code: sp.name.clone(),
             elements: orbit,
@@ -675,13 +860,8 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
                 |v| (0.0..=1000.0).contains(&v),
                 "must be from 0 to 1000 m",
             ),
-            sefd_jy: r.ranged(
-                &key("sefd"),
-                &sp.sefd,
-                FluxDensity,
-                positive,
-                "must be positive",
-            ),
+            sefd_jy,
+            calibrator_sefd_jy,
         };
         if orbit.perigee_height_m > orbit.apogee_height_m {
             r.fail(
@@ -989,6 +1169,21 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         bandwidth_hz,
         channels: f.channels as usize,
         eta: f.eta,
+        calibrator_band: CalibratorBand {
+            sky_frequency_hz: f
+                .calibrator_sky_frequency
+                .is_some()
+                .then_some(cal_sky_frequency_hz),
+            bandwidth_hz: f.calibrator_bandwidth.is_some().then_some(cal_bandwidth_hz),
+            channels: f
+                .calibrator_channels
+                .map(|_| cal_channels.clamp(1, 65536) as usize),
+            ground_sefd_zenith_jy: g
+                .calibrator_sefd_zenith
+                .is_some()
+                .then_some(cal_ground_sefd),
+            zenith_opacity: g.calibrator_zenith_opacity,
+        },
         schedule,
         ground_stations: g.stations.clone(),
         elevation_limit_rad,

@@ -63,6 +63,10 @@ pub struct GroundSpec {
     pub sefd_zenith_jy: f64,
     /// Zenith opacity tau_z.
     pub zenith_opacity: f64,
+    /// Zenith SEFD (Jy) and zenith opacity on the calibrator, which multi-frequency phase
+    /// referencing (section 5.1) observes at its own frequency; equal to the two above in
+    /// ordinary phase referencing.
+    pub calibrator_band: (f64, f64),
     /// Elevation limit, rad.
     pub elevation_limit_rad: f64,
 }
@@ -74,6 +78,9 @@ pub struct SpaceSpec {
     pub code: String,
     /// SEFD, Jy.
     pub sefd_jy: f64,
+    /// SEFD on the calibrator at its own frequency (multi-frequency phase referencing), Jy;
+    /// `None`: `sefd_jy` (ordinary phase referencing).
+    pub calibrator_sefd_jy: Option<f64>,
     /// Orbit (heights form, as in table 4-2).
     pub elements: OrbitHeights,
     /// Add the J2 secular drift of the node, perigee and mean anomaly to the orbit.
@@ -229,7 +236,8 @@ enum Kind {
         static_zenith_path_m: f64,
     },
     Space {
-        sefd_jy: f64,
+        /// SEFD on each source (target, calibrator), Jy.
+        sefd_jy: [f64; 2],
     },
 }
 
@@ -574,7 +582,10 @@ impl ArrayPlan {
                 constraints,
                 geometric,
                 kind: Kind::Space {
-                    sefd_jy: spec.sefd_jy,
+                    sefd_jy: [
+                        spec.sefd_jy,
+                        spec.calibrator_sefd_jy.unwrap_or(spec.sefd_jy),
+                    ],
                 },
                 schedule: cfg.schedule,
                 positions,
@@ -589,7 +600,7 @@ impl Station {
     pub fn info(&self) -> StationInfo {
         let (kind, sefd) = match &self.kind {
             Kind::Ground { spec, .. } => (StationKind::Ground, spec.sefd_zenith_jy),
-            Kind::Space { sefd_jy } => (StationKind::Space, *sefd_jy),
+            Kind::Space { sefd_jy } => (StationKind::Space, sefd_jy[0]),
         };
         StationInfo {
             code: self.code.clone(),
@@ -647,13 +658,16 @@ impl Station {
                     static_zenith_path_m,
                 } => {
                     let el = s.elevation_rad;
+                    let (sefd_zenith_jy, zenith_opacity) = match role {
+                        SourceRole::Target => (spec.sefd_zenith_jy, spec.zenith_opacity),
+                        SourceRole::Calibrator => spec.calibrator_band,
+                    };
                     if el < spec.elevation_limit_rad || el <= 0.0 {
                         l.flags |= Flags::BELOW_ELEVATION_LIMIT;
-                        l.sefd_jy = spec.sefd_zenith_jy;
+                        l.sefd_jy = sefd_zenith_jy;
                         continue;
                     }
-                    l.sefd_jy =
-                        spec.sefd_zenith_jy * (spec.zenith_opacity * (1.0 / el.sin() - 1.0)).exp();
+                    l.sefd_jy = sefd_zenith_jy * (zenith_opacity * (1.0 / el.sin() - 1.0)).exp();
                     let zenith = std::f64::consts::FRAC_PI_2 - el;
                     if let Some(screen) = screen {
                         l.delay.troposphere_dynamic_s =
@@ -669,7 +683,7 @@ impl Station {
                         / SPEED_OF_LIGHT_M_S;
                 }
                 Kind::Space { sefd_jy } => {
-                    l.sefd_jy = *sefd_jy;
+                    l.sefd_jy = sefd_jy[role.index()];
                     if s.elevation_rad < 0.0 {
                         l.flags |= Flags::EARTH_BLOCKS_SOURCE;
                     }
