@@ -16,9 +16,7 @@ use std::f64::consts::TAU;
 use aris::config::{Settings, Sources, load};
 use calibrator::Calibrator;
 use correlator::{Band, Correlator, CorrelatorConfig, SourceField, SourceModel};
-use recordings::{
-    DelayErrors, Flags, KAPPA, LineOfSight, Pointing, SourceRole, StationSample, SwitchingSchedule,
-};
+use recordings::{DelayErrors, Flags, KAPPA, LineOfSight, StationSample, SwitchingSchedule};
 
 const C: f64 = 299_792_458.0;
 

@@ -175,13 +175,14 @@ impl Correlator {
                     role.name()
                 )));
             }
-            if freqs.iter().any(|f| !(f.is_finite() && *f > 0.0)) || !(nu0 > 0.0) {
+            if freqs.iter().any(|f| !(f.is_finite() && *f > 0.0)) || !(nu0.is_finite() && nu0 > 0.0)
+            {
                 return Err(CorrelatorError::Config(format!(
                     "channel frequencies of the {} must be positive",
                     role.name()
                 )));
             }
-            if !(width > 0.0) {
+            if !(width.is_finite() && width > 0.0) {
                 return Err(CorrelatorError::Config(format!(
                     "channel width of the {} must be positive",
                     role.name()

@@ -768,7 +768,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         }
     };
     let cal_opacity = g.calibrator_zenith_opacity.unwrap_or(g.zenith_opacity);
-    if !(cal_opacity >= 0.0 && cal_opacity < 5.0) {
+    if !(0.0..5.0).contains(&cal_opacity) {
         r.fail(
             "ground.calibrator_zenith_opacity",
             format!("{cal_opacity}: must be from 0 to 5"),
