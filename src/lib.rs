@@ -17,3 +17,4 @@ pub mod report;
 pub mod screen_cmd;
 pub mod sky_plots;
 pub mod stages;
+pub mod sweep;

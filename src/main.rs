@@ -311,6 +311,44 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "runs/calibrators")]
         out: PathBuf,
     },
+    /// Run a grid of simulations (the paper's figures 4-9 to 4-16, or a sweep file of your own)
+    /// on every core; results are appended as they finish, so an interrupted sweep resumes.
+    Sweep {
+        /// A built-in sweep (fig4-9, fig4-10, fig4-11, fig4-12, fig4-13, fig4-14, fig4-15,
+        /// fig4-16; `aris sweep --list`).
+        #[arg(long, value_name = "NAME", conflicts_with_all = ["config", "resume"])]
+        preset: Option<String>,
+        /// A sweep file (TOML): configuration keys and their values, position angles, seeds.
+        #[arg(long, value_name = "FILE", conflicts_with = "resume")]
+        config: Option<PathBuf>,
+        /// The sweep folder to write.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Continue the sweep in this folder.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
+        /// Worker threads (default: RAYON_NUM_THREADS or every core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Plan every simulation afresh instead of sharing planning across points.
+        #[arg(long)]
+        no_reuse: bool,
+        /// Stop after this many simulations (resume later).
+        #[arg(long)]
+        limit: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// List the built-in sweeps.
+        #[arg(long)]
+        list: bool,
+    },
+    /// Figures and a markdown page (report.md) of a finished sweep, beside the paper's
+    /// conclusions.
+    Report {
+        /// The sweep folder.
+        dir: PathBuf,
+    },
     /// Print configurations.
     Config {
         #[command(subcommand)]
@@ -341,6 +379,37 @@ const EXIT_INPUT: u8 = 2;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Sweep {
+            preset,
+            config,
+            out,
+            resume,
+            threads,
+            no_reuse,
+            limit,
+            quiet,
+            list,
+        } => sweep_command(SweepArgs {
+            preset,
+            config,
+            out,
+            resume,
+            threads,
+            no_reuse,
+            limit,
+            quiet,
+            list,
+        }),
+        Command::Report { dir } => match aris::sweep::report::write(&dir) {
+            Ok(path) => {
+                println!("{}", path.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("aris: {e:#}");
+                ExitCode::from(EXIT_INPUT)
+            }
+        },
         Command::Calibrators {
             target,
             probability,
@@ -857,6 +926,109 @@ fn calibrators(
     )?;
     calibrators_cmd::write_target(out, &r)?;
     Ok(calibrators_cmd::render_target(&r))
+}
+
+struct SweepArgs {
+    preset: Option<String>,
+    config: Option<PathBuf>,
+    out: Option<PathBuf>,
+    resume: Option<PathBuf>,
+    threads: Option<usize>,
+    no_reuse: bool,
+    limit: Option<usize>,
+    quiet: bool,
+    list: bool,
+}
+
+fn sweep_command(a: SweepArgs) -> ExitCode {
+    use aris::sweep;
+    if a.list {
+        for (name, about, _) in sweep::PRESETS {
+            println!("{name:10} {about}");
+        }
+        return ExitCode::SUCCESS;
+    }
+    let fail = |e: &dyn std::fmt::Display| {
+        eprintln!("aris: {e}");
+        ExitCode::from(EXIT_INPUT)
+    };
+    let (grid, dir) = match (&a.resume, &a.preset, &a.config) {
+        (Some(dir), _, _) => {
+            if a.out.as_ref().is_some_and(|o| o != dir) {
+                return fail(&"--resume continues the sweep in its own folder; leave out --out");
+            }
+            match sweep::load_folder(dir) {
+                Ok(g) => (g, dir.clone()),
+                Err(e) => return fail(&e),
+            }
+        }
+        (None, preset, config) => {
+            let loaded = match (preset, config) {
+                (Some(name), None) => sweep::preset(name)
+                    .and_then(|t| sweep::load_grid(t, &format!("sweep preset {name}"))),
+                (None, Some(path)) => match std::fs::read_to_string(path) {
+                    Ok(t) => sweep::load_grid(&t, &path.display().to_string()),
+                    Err(e) => Err(sweep::SpecError::Read {
+                        path: path.display().to_string(),
+                        message: e.to_string(),
+                    }),
+                },
+                _ => {
+                    return fail(
+                        &"give --preset NAME, --config FILE or --resume DIR (aris sweep --list)",
+                    );
+                }
+            };
+            let grid = match loaded {
+                Ok(g) => g,
+                Err(e) => return fail(&e),
+            };
+            let dir = a
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("sweeps").join(&grid.spec.sweep.name));
+            if let Err(e) = sweep::create_folder(&dir, &grid) {
+                return fail(&e);
+            }
+            (grid, dir)
+        }
+    };
+    let opts = sweep::RunOptions {
+        threads: a.threads,
+        progress: !a.quiet,
+        reuse: !a.no_reuse,
+        limit: a.limit,
+    };
+    match sweep::run_folder(&dir, &grid, &opts) {
+        Ok((stats, complete)) => {
+            println!(
+                "{}: {} simulations run ({} found done, {} arrays planned) in {:.1} s on {} threads: {:.3} simulations/s/core",
+                dir.display(),
+                stats.simulated,
+                stats.resumed,
+                stats.planned_arrays,
+                stats.wall_s,
+                stats.threads,
+                stats.simulated as f64 / stats.wall_s.max(1e-9) / stats.threads as f64
+            );
+            if complete {
+                println!(
+                    "complete: results.json, points.csv, simulations.csv; aris report {}",
+                    dir.display()
+                );
+            } else {
+                println!(
+                    "incomplete: continue with aris sweep --resume {}",
+                    dir.display()
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("aris: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
 }
 
 fn input_error(e: &ConfigErrors) -> ExitCode {

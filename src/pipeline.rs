@@ -424,6 +424,32 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
     )
 }
 
+/// Simulate the planned `stations` in this thread, driving the same stages in the same
+/// stream order as [`stream`] (so with the same result), without channels or threads: the
+/// fast path of sweeps, which run many of these side by side.
+pub fn simulate_here(s: &Settings, header: RunHeader, stations: &[Station]) -> Result<RunResult> {
+    let t0 = Instant::now();
+    let mut taps = Taps::new(s, &header)?;
+    let mut correlator = CorrelatorStage::new(s, header.stations.len())?;
+    let mut calibrator = CalibratorStage::new(s);
+    for t in 0..s.duration_s {
+        let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
+        for sample in &batch {
+            taps.samples.add(sample);
+        }
+        let fringes = correlator.second(t, batch)?;
+        taps.fringes.add(&fringes);
+        let (_, calibrated) = calibrator.batch(fringes)?;
+        taps.imaging.add(&calibrated);
+    }
+    correlator.finish()?;
+    let (_, calibrated) = calibrator.finish(s.duration_s);
+    taps.imaging.add(&calibrated);
+    let mut timing = BTreeMap::new();
+    timing.insert("stream_s", t0.elapsed().as_secs_f64());
+    taps.finish(s, header, timing)
+}
+
 /// Recorded streams to run the later stages on (replay).
 pub struct Recorded {
     /// Every station's samples, one `Vec` per second in station order.

@@ -341,6 +341,7 @@ pub struct ImagingTap {
     uncalibrated: u64,
     imager: Imager,
     space: Vec<bool>,
+    space_only: bool,
     nu0: f64,
     to_lambda: f64,
 }
@@ -367,6 +368,7 @@ impl ImagingTap {
             uncalibrated: 0,
             imager,
             space: is_space(header),
+            space_only: s.imaging.space_baselines_only,
             nu0: s.sky_frequency_hz,
             to_lambda: s.sky_frequency_hz / correlator::SPEED_OF_LIGHT_M_S,
         })
@@ -387,10 +389,11 @@ impl ImagingTap {
             );
             a.0.add(phase);
             a.1.add(error);
-            if c.baseline
+            let space = c
+                .baseline
                 .iter()
-                .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false))
-            {
+                .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false));
+            if space {
                 self.after_series
                     .entry(c.baseline)
                     .or_default()
@@ -399,6 +402,9 @@ impl ImagingTap {
                         fringe_rad: phase,
                         error_rad: error,
                     });
+            }
+            if self.space_only && !space {
+                continue;
             }
             let weight = 1.0 / (c.sigma_jy * c.sigma_jy).max(f64::MIN_POSITIVE);
             for v in &c.vis {

@@ -135,7 +135,7 @@ impl From<ConfigError> for ConfigErrors {
     }
 }
 
-fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, ConfigError> {
+pub(crate) fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, ConfigError> {
     text.parse::<toml::Table>()
         .map_err(|e| ConfigError::Syntax {
             origin: origin.to_string(),
@@ -144,7 +144,7 @@ fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, ConfigError> {
 }
 
 /// Merge `over` into `base`, refusing keys `base` does not have (see the module overview).
-fn merge(
+pub(crate) fn merge(
     base: &mut toml::Table,
     over: toml::Table,
     origin: &str,
@@ -281,7 +281,7 @@ pub fn load_text(text: &str, origin: &str) -> Result<(Settings, String), ConfigE
     resolve_table(table)
 }
 
-fn resolve_table(table: toml::Table) -> Result<(Settings, String), ConfigErrors> {
+pub(crate) fn resolve_table(table: toml::Table) -> Result<(Settings, String), ConfigErrors> {
     let raw: raw::RawConfig = serde_path_to_error::deserialize(toml::Value::Table(table.clone()))
         .map_err(|e| ConfigError::Type {
         key: e.path().to_string(),

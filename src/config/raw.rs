@@ -175,4 +175,5 @@ pub struct RawImaging {
     pub loop_gain: f64,
     pub max_iterations: i64,
     pub weighting: String,
+    pub baselines: String,
 }

@@ -70,6 +70,8 @@ pub struct ImagingSettings {
     pub max_iterations: usize,
     /// Uniform (true) or natural weighting.
     pub uniform: bool,
+    /// Image only the baselines with an orbiting antenna (figures 4-13, 4-16).
+    pub space_baselines_only: bool,
 }
 
 /// Everything a run needs, validated, in SI units.
@@ -944,6 +946,17 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             true
         }
     };
+    let space_baselines_only = match im.baselines.as_str() {
+        "all" => false,
+        "space" => true,
+        other => {
+            r.fail(
+                "imaging.baselines",
+                format!("\"{other}\": must be \"all\" or \"space\""),
+            );
+            false
+        }
+    };
     let pixel_size_rad = r.ranged(
         "imaging.pixel_size",
         &im.pixel_size,
@@ -1006,6 +1019,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             loop_gain: im.loop_gain,
             max_iterations: im.max_iterations as usize,
             uniform,
+            space_baselines_only,
         },
     })
 }

@@ -25,6 +25,8 @@
 //! Orbiting antennas have no atmosphere; their delay errors (the orbit-determination error)
 //! come with the error-model work.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -220,12 +222,16 @@ struct Sight {
     elevation_rad: f64,
 }
 
+#[derive(Clone)]
 enum Kind {
     Ground {
         site: GroundStation,
         spec: GroundSpec,
-        screen: Option<Box<TroposphereScreen>>,
-        iono: Option<Box<IonosphereScreen>>,
+        /// Shared between the stations derived from one plan ([`Station::with_troposphere_scale`]).
+        screen: Option<Arc<TroposphereScreen>>,
+        /// The factor the screen's delays are multiplied by (1 as planned).
+        troposphere_scale: f64,
+        iono: Option<Arc<IonosphereScreen>>,
         static_zenith_path_m: f64,
     },
     Space {
@@ -249,6 +255,9 @@ impl Orbit {
 }
 
 /// One planned station: call [`Station::sample`] for each second.
+///
+/// Cloning is cheap for the screens (shared); the per-second tables are copied.
+#[derive(Clone)]
 pub struct Station {
     index: u16,
     code: String,
@@ -451,7 +460,7 @@ impl ArrayPlan {
                 geometric.push(geo);
             }
             let screen = match (&cfg.troposphere, &self.spectrum) {
-                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(Box::new(
+                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(Arc::new(
                     TroposphereScreen::generate_with_spectrum(
                         p,
                         spectrum,
@@ -466,7 +475,7 @@ impl ArrayPlan {
                 _ => None,
             };
             let iono = match (&cfg.ionosphere, &self.iono_spectrum) {
-                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(Box::new(
+                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(Arc::new(
                     IonosphereScreen::generate_with_spectrum(
                         p,
                         spectrum,
@@ -498,6 +507,7 @@ impl ArrayPlan {
                     site,
                     spec,
                     screen,
+                    troposphere_scale: 1.0,
                     iono,
                     static_zenith_path_m,
                 },
@@ -585,6 +595,43 @@ impl ArrayPlan {
 }
 
 impl Station {
+    /// This station with the dynamic troposphere's delays multiplied by `factor`.
+    ///
+    /// The screen of eqs 3-2..3-5 is a Gaussian field whose amplitude is proportional to
+    /// `C_n = C_w 1e-7` (`C^2 = C_n^2 1.4 H_s`): the screen planned with `C_w = a` times
+    /// `b / a` is the screen that planning with `C_w = b` and the same seed makes. With a
+    /// power-of-two ratio (the paper's 1, 2, 4) every floating-point step scales exactly and
+    /// the result is bit-identical; otherwise it agrees to rounding. No effect on an orbiting
+    /// antenna.
+    pub fn with_troposphere_scale(mut self, factor: f64) -> Self {
+        if let Kind::Ground {
+            troposphere_scale, ..
+        } = &mut self.kind
+        {
+            *troposphere_scale *= factor;
+        }
+        self
+    }
+
+    /// This station with another SEFD (and, for a ground antenna, zenith opacity): the
+    /// radiometry of another band on the same geometry, screens and draws (the troposphere
+    /// and the geometric errors are non-dispersive; the ionosphere is carried as TEC).
+    pub fn with_radiometry(mut self, sefd_jy: f64, zenith_opacity: f64) -> Self {
+        match &mut self.kind {
+            Kind::Ground { spec, .. } => {
+                spec.sefd_zenith_jy = sefd_jy;
+                spec.zenith_opacity = zenith_opacity;
+            }
+            Kind::Space { sefd_jy: s } => *s = sefd_jy,
+        }
+        self
+    }
+
+    /// Whether this is an orbiting antenna.
+    pub fn is_space(&self) -> bool {
+        matches!(self.kind, Kind::Space { .. })
+    }
+
     /// Code and kind for the run header.
     pub fn info(&self) -> StationInfo {
         let (kind, sefd) = match &self.kind {
@@ -643,6 +690,7 @@ impl Station {
                     site,
                     spec,
                     screen,
+                    troposphere_scale,
                     iono,
                     static_zenith_path_m,
                 } => {
@@ -657,7 +705,7 @@ impl Station {
                     let zenith = std::f64::consts::FRAC_PI_2 - el;
                     if let Some(screen) = screen {
                         l.delay.troposphere_dynamic_s =
-                            screen.delay_s(f64::from(t), s.azimuth_rad, zenith);
+                            screen.delay_s(f64::from(t), s.azimuth_rad, zenith) * troposphere_scale;
                     }
                     if let Some(iono) = iono {
                         l.delay.ionosphere_dynamic_tec =
