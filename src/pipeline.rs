@@ -426,10 +426,20 @@ pub fn run(s: &Settings, config_toml: &str, progress: bool) -> Result<RunResult>
 
 /// Simulate the planned `stations` in this thread, driving the same stages in the same
 /// stream order as [`stream`] (so with the same result), without channels or threads: the
-/// fast path of sweeps, which run many of these side by side.
-pub fn simulate_here(s: &Settings, header: RunHeader, stations: &[Station]) -> Result<RunResult> {
+/// fast path of sweeps, which run many of these side by side. With `image_only` the taps
+/// only image (no phase statistics, series or coverage in the result; the image is the same).
+pub fn simulate_here(
+    s: &Settings,
+    header: RunHeader,
+    stations: &[Station],
+    image_only: bool,
+) -> Result<RunResult> {
     let t0 = Instant::now();
-    let mut taps = Taps::new(s, &header)?;
+    let mut taps = if image_only {
+        Taps::imaging_only(s, &header)?
+    } else {
+        Taps::new(s, &header)?
+    };
     let mut correlator = CorrelatorStage::new(s, header.stations.len())?;
     let mut calibrator = CalibratorStage::new(s);
     for t in 0..s.duration_s {

@@ -271,6 +271,8 @@ impl SampleTap {
 /// The fringe-stream tap: target phase statistics before phase referencing, the series of
 /// the space baselines, and the (u, v) coverage.
 pub struct FringeTap {
+    /// Off: count nothing (sweeps need only the image).
+    enabled: bool,
     before: BTreeMap<[u16; 2], BaselinePhases>,
     series: BTreeMap<[u16; 2], BaselineSeries>,
     uv: Vec<UvPoint>,
@@ -282,6 +284,7 @@ impl FringeTap {
     /// A tap for the run of `header`.
     pub fn new(s: &Settings, header: &RunHeader) -> Self {
         FringeTap {
+            enabled: true,
             before: BTreeMap::new(),
             series: BTreeMap::new(),
             uv: Vec::new(),
@@ -297,6 +300,9 @@ impl FringeTap {
 
     /// Count one batch.
     pub fn add(&mut self, batch: &FringeBatch) {
+        if !self.enabled {
+            return;
+        }
         for f in &batch.fringes {
             let is_space = self.space_baseline(f.baseline);
             let phase = residual_phase(&f.vis, f.model);
@@ -336,6 +342,8 @@ impl FringeTap {
 
 /// The calibrated-stream tap: phase statistics after phase referencing, and the imager.
 pub struct ImagingTap {
+    /// Off: only grid (sweeps need only the image).
+    stats: bool,
     after: BTreeMap<[u16; 2], (PhaseStats, PhaseStats)>,
     after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>>,
     uncalibrated: u64,
@@ -363,6 +371,7 @@ impl ImagingTap {
             },
         })?;
         Ok(ImagingTap {
+            stats: true,
             after: BTreeMap::new(),
             after_series: BTreeMap::new(),
             uncalibrated: 0,
@@ -381,27 +390,29 @@ impl ImagingTap {
                 self.uncalibrated += 1;
                 continue;
             }
-            let phase = residual_phase(&c.vis, c.model);
-            let a = self.after.entry(c.baseline).or_default();
-            let error = wrap(
-                correlator::error_phase_rad(c.delay_error_s, c.tec_error, self.nu0)
-                    - c.phase_cal_rad,
-            );
-            a.0.add(phase);
-            a.1.add(error);
             let space = c
                 .baseline
                 .iter()
                 .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false));
-            if space {
-                self.after_series
-                    .entry(c.baseline)
-                    .or_default()
-                    .push(SeriesPoint {
-                        t_s: c.t_s,
-                        fringe_rad: phase,
-                        error_rad: error,
-                    });
+            if self.stats {
+                let phase = residual_phase(&c.vis, c.model);
+                let a = self.after.entry(c.baseline).or_default();
+                let error = wrap(
+                    correlator::error_phase_rad(c.delay_error_s, c.tec_error, self.nu0)
+                        - c.phase_cal_rad,
+                );
+                a.0.add(phase);
+                a.1.add(error);
+                if space {
+                    self.after_series
+                        .entry(c.baseline)
+                        .or_default()
+                        .push(SeriesPoint {
+                            t_s: c.t_s,
+                            fringe_rad: phase,
+                            error_rad: error,
+                        });
+                }
             }
             if self.space_only && !space {
                 continue;
@@ -438,6 +449,15 @@ impl Taps {
             fringes: FringeTap::new(s, header),
             imaging: ImagingTap::new(s, header)?,
         })
+    }
+
+    /// Taps that only image: no phase statistics, series or coverage (the image, and so
+    /// every sweep metric, is the same as with [`Taps::new`]).
+    pub fn imaging_only(s: &Settings, header: &RunHeader) -> Result<Self> {
+        let mut t = Self::new(s, header)?;
+        t.fringes.enabled = false;
+        t.imaging.stats = false;
+        Ok(t)
     }
 
     /// Make the image and gather the metrics.

@@ -231,7 +231,7 @@ fn measure(
             .chain(stations.iter().flat_map(Station::static_draws))
             .collect(),
     );
-    let r = pipeline::simulate_here(s, header, &stations)?;
+    let r = pipeline::simulate_here(s, header, &stations, true)?;
     let im = &r.image;
     let (l, m) = (s.target.offset_east_rad, s.target.offset_north_rad);
     Ok(SimRecord {

@@ -256,7 +256,7 @@ impl Orbit {
 
 /// One planned station: call [`Station::sample`] for each second.
 ///
-/// Cloning is cheap for the screens (shared); the per-second tables are copied.
+/// Cloning is cheap: the screens and per-second tables are shared.
 #[derive(Clone)]
 pub struct Station {
     index: u16,
@@ -264,13 +264,13 @@ pub struct Station {
     kind: Kind,
     schedule: SwitchingSchedule,
     /// Per second: GCRS position, m.
-    positions: Vec<[f64; 3]>,
+    positions: Arc<[[f64; 3]]>,
     /// Per second and source (target, calibrator).
-    sights: Vec<[Sight; 2]>,
+    sights: Arc<[[Sight; 2]]>,
     /// Per second and source: the observing-constraint flags of an orbiting antenna.
-    constraints: Vec<[Flags; 2]>,
+    constraints: Arc<[[Flags; 2]]>,
     /// Per second and source: the geometric delay errors.
-    geometric: Vec<[GeometricDelay; 2]>,
+    geometric: Arc<[[GeometricDelay; 2]]>,
 }
 
 /// The geometric delay errors of one line of sight for one second, s.
@@ -501,8 +501,8 @@ impl ArrayPlan {
             Ok(Station {
                 index: index as u16,
                 code: spec.code.clone(),
-                constraints: Vec::new(),
-                geometric,
+                constraints: Arc::from(Vec::new()),
+                geometric: geometric.into(),
                 kind: Kind::Ground {
                     site,
                     spec,
@@ -512,8 +512,8 @@ impl ArrayPlan {
                     static_zenith_path_m,
                 },
                 schedule: cfg.schedule,
-                positions,
-                sights,
+                positions: positions.into(),
+                sights: sights.into(),
             })
         } else {
             let spec = &cfg.space[index - cfg.ground.len()];
@@ -581,14 +581,14 @@ impl ArrayPlan {
             Ok(Station {
                 index: index as u16,
                 code: spec.code.clone(),
-                constraints,
-                geometric,
+                constraints: constraints.into(),
+                geometric: geometric.into(),
                 kind: Kind::Space {
                     sefd_jy: spec.sefd_jy,
                 },
                 schedule: cfg.schedule,
-                positions,
-                sights,
+                positions: positions.into(),
+                sights: sights.into(),
             })
         }
     }
