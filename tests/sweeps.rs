@@ -200,11 +200,11 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
 
 #[test]
 fn the_saturation_fit_recovers_known_parameters() {
-    let (q0, xi) = (0.83, 1.27);
+    let (q0, xi): (f64, f64) = (0.83, 1.27);
     let snr = [0.86, 2.15, 4.3, 6.45, 8.6];
     let exact: Vec<(f64, f64)> = snr
         .iter()
-        .map(|&s| (s, q0 * (1.0 - (-xi * s as f64).exp())))
+        .map(|&s| (s, q0 * (1.0 - (-xi * s).exp())))
         .collect();
     let f = sweep::fit::fit_saturation(&exact).unwrap();
     assert!(
