@@ -313,6 +313,10 @@ fn bad_sweep_files_exit_2_naming_the_file_line_and_key() {
             SMALL.replace("presets = [\"8ghz\"]", "presets = [\"9ghz\"]"),
             vec!["bad.toml", "9ghz", "known presets"],
         ),
+        (
+            format!("{SMALL}\n[[plot]]\nkind = \"offset\"\nfile = \"o\"\nx = \"separaton\"\n"),
+            vec!["bad.toml", "line", "separaton", "axes: band"],
+        ),
     ];
     for (k, (text, needles)) in cases.iter().enumerate() {
         let f = dir.join("bad.toml");

@@ -408,6 +408,38 @@ impl Grid {
                 levels,
             });
         }
+        let known = |name: &str| axes.iter().any(|a: &Axis| a.name == name);
+        let names = || {
+            axes.iter()
+                .map(|a| a.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        for p in &spec.plot {
+            for name in [&p.x, &p.y, &p.rows, &p.columns, &p.series]
+                .into_iter()
+                .flatten()
+            {
+                if !known(name) {
+                    return Err(bad(
+                        &p.file,
+                        &format!("plot \"{}\"", p.file),
+                        format!("no axis \"{name}\" (axes: {})", names()),
+                    ));
+                }
+            }
+        }
+        for c in &spec.claim {
+            for name in c.r#where.keys().chain(&c.along).chain(&c.over) {
+                if !known(name) {
+                    return Err(bad(
+                        &c.kind,
+                        &format!("claim \"{}\"", c.kind),
+                        format!("no axis \"{name}\" (axes: {})", names()),
+                    ));
+                }
+            }
+        }
         let n_points: usize = axes.iter().map(|a| a.levels.len()).product();
         if n_points
             .saturating_mul(angles_deg.len())
