@@ -273,6 +273,8 @@ impl SampleTap {
 pub struct FringeTap {
     /// Kept target and calibrator fringes (for the exchange files), if asked for.
     raw: Option<[exchange::VisibilitySet; 2]>,
+    /// Off: count nothing (sweeps need only the image).
+    enabled: bool,
     before: BTreeMap<[u16; 2], BaselinePhases>,
     series: BTreeMap<[u16; 2], BaselineSeries>,
     uv: Vec<UvPoint>,
@@ -291,6 +293,7 @@ impl FringeTap {
                     exchange::VisibilitySet::new(s.calibrator_channels()),
                 ]
             }),
+            enabled: true,
             before: BTreeMap::new(),
             series: BTreeMap::new(),
             uv: Vec::new(),
@@ -306,6 +309,9 @@ impl FringeTap {
 
     /// Count (and keep, if asked) one batch.
     pub fn add(&mut self, batch: &FringeBatch) -> Result<()> {
+        if !self.enabled {
+            return Ok(());
+        }
         for f in &batch.fringes {
             if let Some(raw) = self.raw.as_mut() {
                 raw[f.source.index()].push_fringe(f)?;
@@ -351,11 +357,14 @@ impl FringeTap {
 pub struct ImagingTap {
     /// Kept phase-referenced fringes (for the exchange files), if asked for.
     referenced: Option<exchange::VisibilitySet>,
+    /// Off: only grid (sweeps need only the image).
+    stats: bool,
     after: BTreeMap<[u16; 2], (PhaseStats, PhaseStats)>,
     after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>>,
     uncalibrated: u64,
     imager: Imager,
     space: Vec<bool>,
+    space_only: bool,
     nu0: f64,
     to_lambda: f64,
 }
@@ -378,11 +387,13 @@ impl ImagingTap {
         })?;
         Ok(ImagingTap {
             referenced: keep.then(|| exchange::VisibilitySet::new(s.channels)),
+            stats: true,
             after: BTreeMap::new(),
             after_series: BTreeMap::new(),
             uncalibrated: 0,
             imager,
             space: is_space(header),
+            space_only: s.imaging.space_baselines_only,
             nu0: s.sky_frequency_hz,
             to_lambda: s.sky_frequency_hz / correlator::SPEED_OF_LIGHT_M_S,
         })
@@ -398,26 +409,32 @@ impl ImagingTap {
                 self.uncalibrated += 1;
                 continue;
             }
-            let phase = residual_phase(&c.vis, c.model);
-            let a = self.after.entry(c.baseline).or_default();
-            let error = wrap(
-                correlator::error_phase_rad(c.delay_error_s, c.tec_error, self.nu0)
-                    - c.phase_cal_rad,
-            );
-            a.0.add(phase);
-            a.1.add(error);
-            if c.baseline
+            let space = c
+                .baseline
                 .iter()
-                .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false))
-            {
-                self.after_series
-                    .entry(c.baseline)
-                    .or_default()
-                    .push(SeriesPoint {
-                        t_s: c.t_s,
-                        fringe_rad: phase,
-                        error_rad: error,
-                    });
+                .any(|&i| self.space.get(usize::from(i)).copied().unwrap_or(false));
+            if self.stats {
+                let phase = residual_phase(&c.vis, c.model);
+                let a = self.after.entry(c.baseline).or_default();
+                let error = wrap(
+                    correlator::error_phase_rad(c.delay_error_s, c.tec_error, self.nu0)
+                        - c.phase_cal_rad,
+                );
+                a.0.add(phase);
+                a.1.add(error);
+                if space {
+                    self.after_series
+                        .entry(c.baseline)
+                        .or_default()
+                        .push(SeriesPoint {
+                            t_s: c.t_s,
+                            fringe_rad: phase,
+                            error_rad: error,
+                        });
+                }
+            }
+            if self.space_only && !space {
+                continue;
             }
             let weight = 1.0 / (c.sigma_jy * c.sigma_jy).max(f64::MIN_POSITIVE);
             for v in &c.vis {
@@ -452,6 +469,15 @@ impl Taps {
             fringes: FringeTap::new(s, header, keep),
             imaging: ImagingTap::new(s, header, keep)?,
         })
+    }
+
+    /// Taps that only image: no phase statistics, series or coverage (the image, and so
+    /// every sweep metric, is the same as with [`Taps::new`]).
+    pub fn imaging_only(s: &Settings, header: &RunHeader) -> Result<Self> {
+        let mut t = Self::new(s, header, false)?;
+        t.fringes.enabled = false;
+        t.imaging.stats = false;
+        Ok(t)
     }
 
     /// Make the image and gather the metrics.
