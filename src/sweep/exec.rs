@@ -109,9 +109,11 @@ fn reuse_key(cfg: &ArrayConfig, odda: bool) -> String {
     for g in &mut c.ground {
         g.sefd_zenith_jy = 0.0;
         g.zenith_opacity = 0.0;
+        g.calibrator_band = (0.0, 0.0);
     }
     for sp in &mut c.space {
         sp.sefd_jy = 0.0;
+        sp.calibrator_sefd_jy = None;
         if !odda {
             sp.odda_m = 0.0;
         }
@@ -190,7 +192,7 @@ fn derive(reference: &Reference, cfg: &ArrayConfig) -> Result<Vec<Station>> {
         .map(|(st, g)| {
             let st = st
                 .clone()
-                .with_radiometry(g.sefd_zenith_jy, g.zenith_opacity);
+                .with_radiometry((g.sefd_zenith_jy, g.zenith_opacity), g.calibrator_band);
             if scale == 1.0 {
                 st
             } else {
@@ -202,12 +204,10 @@ fn derive(reference: &Reference, cfg: &ArrayConfig) -> Result<Vec<Station>> {
         .space
         .get(&reuse_key(cfg, true))
         .ok_or_else(|| anyhow!("internal: no planned orbiting antennas for this configuration"))?;
-    out.extend(
-        space
-            .iter()
-            .zip(&cfg.space)
-            .map(|(st, sp)| st.clone().with_radiometry(sp.sefd_jy, 0.0)),
-    );
+    out.extend(space.iter().zip(&cfg.space).map(|(st, sp)| {
+        let cal = sp.calibrator_sefd_jy.unwrap_or(sp.sefd_jy);
+        st.clone().with_radiometry((sp.sefd_jy, 0.0), (cal, 0.0))
+    }));
     Ok(out)
 }
 

@@ -624,18 +624,23 @@ impl Station {
         self
     }
 
-    /// This station with another SEFD (and, for a ground antenna, zenith opacity) toward
-    /// both sources: the radiometry of another band, target and calibrator observed in it
-    /// (ordinary phase referencing), on the same geometry, screens and draws (the troposphere
-    /// and the geometric errors are non-dispersive; the ionosphere is carried as TEC).
-    pub fn with_radiometry(mut self, sefd_jy: f64, zenith_opacity: f64) -> Self {
+    /// This station with other radiometry: the SEFD (and, for a ground antenna, zenith
+    /// opacity) toward the target and toward the calibrator (their bands may differ:
+    /// multi-frequency phase referencing), on the same geometry, screens and draws (the
+    /// troposphere and the geometric errors are non-dispersive; the ionosphere is carried as
+    /// TEC).
+    pub fn with_radiometry(
+        mut self,
+        (sefd_jy, zenith_opacity): (f64, f64),
+        (calibrator_sefd_jy, calibrator_zenith_opacity): (f64, f64),
+    ) -> Self {
         match &mut self.kind {
             Kind::Ground { spec, .. } => {
                 spec.sefd_zenith_jy = sefd_jy;
                 spec.zenith_opacity = zenith_opacity;
-                spec.calibrator_band = (sefd_jy, zenith_opacity);
+                spec.calibrator_band = (calibrator_sefd_jy, calibrator_zenith_opacity);
             }
-            Kind::Space { sefd_jy: s } => *s = [sefd_jy; 2],
+            Kind::Space { sefd_jy: s } => *s = [sefd_jy, calibrator_sefd_jy],
         }
         self
     }
