@@ -529,45 +529,14 @@ pub fn export_file(path: &Path, formats: crate::export::ExportKinds, out: &Path)
     }
     let loaded = load(path, FromStage::Imager, false)?;
     let r = replay_keeping(loaded, false, false, formats.fitsidi || formats.uvfits)?;
-    if out.exists()
-        && std::fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-    {
-        bail!(
-            "--out {}: exists and is not empty; choose another",
-            out.display()
-        );
-    }
-    let parent = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
-    let staging = parent.join(format!(
-        ".{}.partial-{}",
-        out.file_name()
-            .map_or("export".into(), |n| n.to_string_lossy().into_owned()),
-        std::process::id()
-    ));
-    std::fs::remove_dir_all(&staging).ok();
-    let written = crate::export::write(&staging, &r.settings, &r.result, formats);
-    match written {
-        Ok(_) => {
-            if out.exists() {
-                std::fs::remove_dir(out).ok();
-            }
-            std::fs::rename(&staging, out)
-                .with_context(|| format!("moving the files into {}", out.display()))?;
-            Ok(format!(
-                "exchange files of {} in {}\n",
-                path.display(),
-                out.display()
-            ))
-        }
-        Err(e) => {
-            std::fs::remove_dir_all(&staging).ok();
-            Err(e)
-        }
-    }
+    // Written complete or not at all, like a results folder (an existing non-empty folder
+    // that is not an earlier aris run is refused).
+    let staging = crate::output::Staging::begin(out)?;
+    crate::export::write(staging.dir(), &r.settings, &r.result, formats)?;
+    staging.commit()?;
+    Ok(format!(
+        "exchange files of {} in {}\n",
+        path.display(),
+        out.display()
+    ))
 }

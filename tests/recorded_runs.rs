@@ -24,6 +24,25 @@ fn aris() -> Command {
     Command::new(env!("CARGO_BIN_EXE_aris"))
 }
 
+/// `aris run --quiet <extra> --config tests/recordings/<name>.toml --out <out>`, which must
+/// succeed.
+fn run_fixture_config(name: &str, extra: &[&str], out: &Path) {
+    let st = aris()
+        .args(["run", "--quiet"])
+        .args(extra)
+        .arg("--config")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/recordings/{name}.toml")))
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("aris-recorded-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("scratch folder");
@@ -128,18 +147,7 @@ fn replaying_a_recording_writes_the_same_results_as_the_run_that_made_it() {
     assert!(text.contains("every replayed message matches"), "{text}");
     // A fresh one-process run of the recorded configuration gives the same summary.
     let fresh = dir.join("fresh");
-    let st = aris()
-        .args(["run", "--quiet", "--config"])
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings/small-ground.toml"))
-        .arg("--out")
-        .arg(&fresh)
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    run_fixture_config("small-ground", &[], &fresh);
     let summary = |p: &Path| {
         let mut v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap())
@@ -267,18 +275,7 @@ fn export_from_a_recording_writes_the_files_the_run_writes() {
         String::from_utf8_lossy(&st.stderr)
     );
     let run = dir.join("run");
-    let st = aris()
-        .args(["run", "--quiet", "--export", "fitsidi,uvfits", "--config"])
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings/small-ground.toml"))
-        .arg("--out")
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    run_fixture_config("small-ground", &["--export", "fitsidi,uvfits"], &run);
     let listing = |p: &Path| {
         let mut v: Vec<(String, u64)> = std::fs::read_dir(p)
             .unwrap()
