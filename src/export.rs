@@ -150,7 +150,12 @@ pub fn write(dir: &Path, s: &Settings, r: &RunResult, kinds: ExportKinds) -> Res
         let kept = r.visibilities.as_ref().ok_or_else(|| {
             anyhow!("the run kept no visibilities (pipeline::RunOptions::keep_visibilities)")
         })?;
-        let [t, c] = &r.header.sources;
+        let [t, c, ..] = &r.header.sources[..] else {
+            return Err(anyhow!(
+                "the run header lists {} sources: need the target and the calibrator",
+                r.header.sources.len()
+            ));
+        };
         let target = Source {
             name: "TARGET".into(),
             ra_rad: t.ra_rad,

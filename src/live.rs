@@ -588,7 +588,7 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
             let mut input = ipc.subscriber(Stream::Fringes)?;
             say("subscribed")?;
             control.expect("go")?;
-            let mut calibrator = CalibratorStage::new(&s);
+            let mut calibrator = CalibratorStage::new(&s, &load_header(&args.dir)?)?;
             while let Some(batch) = input.recv_message::<FringeBatch>()? {
                 fault.at(batch.t_s);
                 progress.at(batch.t_s)?;

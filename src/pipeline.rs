@@ -169,8 +169,12 @@ pub struct RunResult {
     pub usage: Vec<StationUsage>,
     /// Tracks of the orbiting antennas, one point every 30 s.
     pub orbit_tracks: Vec<OrbitPoint>,
-    /// The image.
+    /// The image: phase-referenced, and in bigradient runs corrected by the secondary
+    /// calibrator as well.
     pub image: ImageProducts,
+    /// Bigradient runs: the same target fringes phase-referenced to the calibrator alone
+    /// (ordinary phase referencing on the same sky and atmosphere), imaged the same way.
+    pub primary_only: Option<ReferenceImage>,
     /// The calibrator's a priori position error (east, north), rad.
     pub calibrator_error_rad: (f64, f64),
     /// Where phase referencing moves the target's image because of it (east, north), rad:
@@ -184,16 +188,25 @@ pub struct RunResult {
     pub visibilities: Option<KeptVisibilities>,
 }
 
+/// The target imaged with ordinary phase referencing in a bigradient run.
+pub struct ReferenceImage {
+    /// The image.
+    pub image: ImageProducts,
+    /// Where the calibrator's a priori position error moves the target's image, rad.
+    pub expected_shift_rad: (f64, f64),
+}
+
 /// The array configuration for the stations crate.
 pub fn array_config(s: &Settings) -> ArrayConfig {
     ArrayConfig {
         start_utc: s.start_utc.clone(),
         duration_s: s.duration_s,
         schedule: s.schedule,
-        sources: [
-            (s.target.ra_rad, s.target.dec_rad),
-            (s.calibrator.ra_rad, s.calibrator.dec_rad),
-        ],
+        sources: s
+            .sources()
+            .iter()
+            .map(|src| (src.ra_rad, src.dec_rad))
+            .collect(),
         ground: s
             .ground_stations
             .iter()
@@ -223,16 +236,23 @@ pub fn array_config(s: &Settings) -> ArrayConfig {
         ionosphere: s.ionosphere,
         geometric: s.geometric,
         seed: s.seed,
+        secondary_position_sigma_rad: s
+            .bigradient
+            .as_ref()
+            .map_or(0.0, |b| b.position_error_sigma_rad),
     }
 }
 
 /// The source models of the correlator, from the configuration.
-fn source_fields(s: &Settings) -> [SourceField; 2] {
-    [&s.target, &s.calibrator].map(|src| SourceField {
-        ra_rad: src.ra_rad,
-        dec_rad: src.dec_rad,
-        model: src.model.clone(),
-    })
+fn source_fields(s: &Settings) -> Vec<SourceField> {
+    s.sources()
+        .iter()
+        .map(|src| SourceField {
+            ra_rad: src.ra_rad,
+            dec_rad: src.dec_rad,
+            model: src.model.clone(),
+        })
+        .collect()
 }
 
 /// The correlator's configuration for `n_stations` stations.
@@ -332,20 +352,17 @@ pub fn run_header(
         start_utc: s.start_utc.clone(),
         duration_s: s.duration_s,
         stations,
-        sources: [
-            SourceInfo {
-                name: "target".into(),
-                ra_rad: s.target.ra_rad,
-                dec_rad: s.target.dec_rad,
-                flux_jy: s.target.flux_jy,
-            },
-            SourceInfo {
-                name: "calibrator".into(),
-                ra_rad: s.calibrator.ra_rad,
-                dec_rad: s.calibrator.dec_rad,
-                flux_jy: s.calibrator.flux_jy,
-            },
-        ],
+        sources: s
+            .sources()
+            .iter()
+            .zip(SourceRole::ALL)
+            .map(|(src, role)| SourceInfo {
+                name: role.name().into(),
+                ra_rad: src.ra_rad,
+                dec_rad: src.dec_rad,
+                flux_jy: src.flux_jy,
+            })
+            .collect(),
         channel_frequencies_hz: s.channel_frequencies_hz(),
         channel_width_hz: s.channel_width_hz(),
         static_draws: draws,
@@ -354,6 +371,17 @@ pub fn run_header(
 
 /// The calibrator's a priori position error (east, north), rad, as the header logs it.
 pub fn calibrator_error_from_header(header: &RunHeader) -> Result<(f64, f64)> {
+    position_error_from_header(header, "calibrator")
+}
+
+/// The secondary calibrator's a priori position error (east, north), rad, as the run header
+/// records it (bigradient runs).
+pub fn secondary_error_from_header(header: &RunHeader) -> Result<(f64, f64)> {
+    position_error_from_header(header, "secondary")
+}
+
+/// The drawn a priori position error `<which>_position_error_east/north` of the header.
+fn position_error_from_header(header: &RunHeader, which: &str) -> Result<(f64, f64)> {
     let get = |name: &str| {
         header
             .static_draws
@@ -363,8 +391,8 @@ pub fn calibrator_error_from_header(header: &RunHeader) -> Result<(f64, f64)> {
             .ok_or_else(|| anyhow!("the run header has no draw {name}"))
     };
     Ok((
-        get("calibrator_position_error_east")?,
-        get("calibrator_position_error_north")?,
+        get(&format!("{which}_position_error_east"))?,
+        get(&format!("{which}_position_error_north"))?,
     ))
 }
 
@@ -465,7 +493,7 @@ pub fn simulate_here(
         Taps::new(s, &header, false)?
     };
     let mut correlator = CorrelatorStage::new(s, header.stations.len())?;
-    let mut calibrator = CalibratorStage::new(s);
+    let mut calibrator = CalibratorStage::new(s, &header)?;
     for t in 0..s.duration_s {
         let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
         for sample in &batch {
@@ -533,7 +561,10 @@ pub fn stream(
         None => Some(CorrelatorStage::new(s, n_stations)?),
         Some(_) => None,
     };
-    let mut calibrator = calibrated_in.is_none().then(|| CalibratorStage::new(s));
+    let mut calibrator = match calibrated_in {
+        None => Some(CalibratorStage::new(s, &header)?),
+        Some(_) => None,
+    };
     let bar = progress_bar(s.duration_s, progress);
     let t1 = Instant::now();
     let (tx_samples, rx_samples) = bounded::<Vec<recordings::StationSample>>(256);

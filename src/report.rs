@@ -88,8 +88,12 @@ pub struct Summary<'a> {
     pub stations: Vec<StationSummary>,
     /// Per-baseline phases.
     pub baselines: Vec<BaselineSummary>,
-    /// The image.
+    /// The image (in bigradient runs: bigradient phase referencing).
     pub image: ImageSummary,
+    /// Bigradient runs: the same target fringes phase-referenced to the calibrator alone,
+    /// on the same sky and atmosphere (the comparison of section 5.1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub image_calibrator_only: Option<ImageSummary>,
     /// Target fringes left uncalibrated (no calibrator scan on one side).
     pub uncalibrated_target_fringes: u64,
     /// Wall-clock seconds.
@@ -125,9 +129,6 @@ pub fn summary<'a>(s: &Settings, r: &'a RunResult) -> Summary<'a> {
             }
         })
         .collect();
-    let im = &r.image;
-    let (l_true, m_true) = (s.target.offset_east_rad, s.target.offset_north_rad);
-    let offset = im.offset_from(l_true, m_true);
     let stations = r
         .usage
         .iter()
@@ -142,27 +143,42 @@ pub fn summary<'a>(s: &Settings, r: &'a RunResult) -> Summary<'a> {
         header: &r.header,
         stations,
         baselines,
-        image: ImageSummary {
-            beam_major_uas: im.restoring_beam.major_rad * UAS,
-            beam_minor_uas: im.restoring_beam.minor_rad * UAS,
-            beam_position_angle_deg: im.restoring_beam.position_angle_rad.to_degrees(),
-            peak_jy_per_beam: im.peak.flux_jy_per_beam,
-            peak_east_uas: im.peak.l_rad * UAS,
-            peak_north_uas: im.peak.m_rad * UAS,
-            position_offset_uas: offset * UAS,
-            position_offset_pixels: offset / im.pixel_size_rad,
-            astrometric_offset_uas: im.offset_from(
-                l_true + r.expected_shift_rad.0,
-                m_true + r.expected_shift_rad.1,
-            ) * UAS,
-            coherence: im.coherence(s.target.flux_jy),
-            model_flux_jy: s.target.flux_jy,
-            residual_rms_jy_per_beam: im.residual_rms_jy,
-            clean_iterations: im.iterations,
-            visibilities: im.n_visibilities,
-        },
+        image: image_summary(s, &r.image, r.expected_shift_rad),
+        image_calibrator_only: r
+            .primary_only
+            .as_ref()
+            .map(|p| image_summary(s, &p.image, p.expected_shift_rad)),
         uncalibrated_target_fringes: r.uncalibrated,
         timing_s: &r.timing,
+    }
+}
+
+/// The figures of one image of the target; `expected_shift_rad` is where the reference
+/// source's a priori position error moves it.
+fn image_summary(
+    s: &Settings,
+    im: &imager::ImageProducts,
+    expected_shift_rad: (f64, f64),
+) -> ImageSummary {
+    let (l_true, m_true) = (s.target.offset_east_rad, s.target.offset_north_rad);
+    let offset = im.offset_from(l_true, m_true);
+    ImageSummary {
+        beam_major_uas: im.restoring_beam.major_rad * UAS,
+        beam_minor_uas: im.restoring_beam.minor_rad * UAS,
+        beam_position_angle_deg: im.restoring_beam.position_angle_rad.to_degrees(),
+        peak_jy_per_beam: im.peak.flux_jy_per_beam,
+        peak_east_uas: im.peak.l_rad * UAS,
+        peak_north_uas: im.peak.m_rad * UAS,
+        position_offset_uas: offset * UAS,
+        position_offset_pixels: offset / im.pixel_size_rad,
+        astrometric_offset_uas: im
+            .offset_from(l_true + expected_shift_rad.0, m_true + expected_shift_rad.1)
+            * UAS,
+        coherence: im.coherence(s.target.flux_jy),
+        model_flux_jy: s.target.flux_jy,
+        residual_rms_jy_per_beam: im.residual_rms_jy,
+        clean_iterations: im.iterations,
+        visibilities: im.n_visibilities,
     }
 }
 
@@ -188,6 +204,17 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
             "  multi-frequency phase referencing: calibrator at {:.1} GHz, its connected phases scaled by nu_t / nu_c = {:.4}",
             s.calibrator_sky_frequency_hz() / 1e9,
             s.frequency_ratio()
+        );
+    }
+    if let Some(b) = &s.bigradient {
+        let _ = writeln!(
+            out,
+            "  bigradient phase referencing: secondary calibrator {:.1} mJy, {:.2} deg from the target, every {} cycles, {} s solution intervals (SNR >= {})",
+            b.secondary.flux_jy * 1e3,
+            b.separation_rad.to_degrees(),
+            b.every,
+            b.solution_interval_s,
+            b.min_snr
         );
     }
     let _ = writeln!(
@@ -270,6 +297,22 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
         r.expected_shift_rad.0 * UAS,
         r.expected_shift_rad.1 * UAS
     );
+    if let Some(p) = &sum.image_calibrator_only {
+        let _ = writeln!(
+            out,
+            "\n  the same target fringes referenced to the calibrator alone (ordinary phase referencing):"
+        );
+        let _ = writeln!(
+            out,
+            "  image coherence    {:.3}  (bigradient {:.3})",
+            p.coherence, i.coherence
+        );
+        let _ = writeln!(
+            out,
+            "  astrometric offset {:.2} uas (bigradient {:.2} uas, where the secondary's a priori error moves it further)",
+            p.astrometric_offset_uas, i.astrometric_offset_uas
+        );
+    }
     let _ = writeln!(
         out,
         "  run time           {:.2} s",

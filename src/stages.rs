@@ -162,12 +162,34 @@ pub struct CalibratorStage {
 }
 
 impl CalibratorStage {
-    /// The calibrator of the configured switching schedule.
-    pub fn new(s: &Settings) -> Self {
-        CalibratorStage {
-            calibrator: Calibrator::new(s.schedule).with_frequency_ratio(s.frequency_ratio()),
-            seq: 0,
-        }
+    /// The calibrator of the configured switching schedule. In bigradient runs the
+    /// secondary calibrator's model is put where referencing to the calibrator shows it:
+    /// moved by the calibrator's a priori position error recorded in `header` (what imaging
+    /// the referenced secondary would find, Doi et al. 2006).
+    pub fn new(s: &Settings, header: &RunHeader) -> Result<Self> {
+        let calibrator = Calibrator::new(s.schedule).with_frequency_ratio(s.frequency_ratio());
+        let calibrator = match &s.bigradient {
+            Some(b) => {
+                let e = crate::pipeline::calibrator_error_from_header(header)?;
+                let apparent = crate::astrometry::target_image_shift_rad(
+                    (b.secondary.ra_rad, b.secondary.dec_rad),
+                    (s.calibrator.ra_rad, s.calibrator.dec_rad),
+                    stations::geometric_errors::CalibratorPositionError {
+                        east_rad: e.0,
+                        north_rad: e.1,
+                    }
+                    .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
+                );
+                calibrator.with_bigradient(calibrator::bigradient::BigradientConfig {
+                    solution_interval_s: b.solution_interval_s,
+                    min_snr: b.min_snr,
+                    secondary_offset_rad: apparent,
+                    to_lambda: s.sky_frequency_hz / correlator::SPEED_OF_LIGHT_M_S,
+                })
+            }
+            None => calibrator,
+        };
+        Ok(CalibratorStage { calibrator, seq: 0 })
     }
 
     fn batches(
@@ -279,8 +301,9 @@ pub struct FringeTap {
     series: BTreeMap<[u16; 2], BaselineSeries>,
     uv: Vec<UvPoint>,
     space: Vec<bool>,
-    /// nu_0 of each source's band (target, calibrator).
-    nu0: [f64; 2],
+    /// nu_0 of each source's band (target, calibrator, secondary calibrator: in the
+    /// target's band).
+    nu0: [f64; 3],
 }
 
 impl FringeTap {
@@ -298,7 +321,11 @@ impl FringeTap {
             series: BTreeMap::new(),
             uv: Vec::new(),
             space: is_space(header),
-            nu0: [s.sky_frequency_hz, s.calibrator_sky_frequency_hz()],
+            nu0: [
+                s.sky_frequency_hz,
+                s.calibrator_sky_frequency_hz(),
+                s.sky_frequency_hz,
+            ],
         }
     }
 
@@ -313,8 +340,13 @@ impl FringeTap {
             return Ok(());
         }
         for f in &batch.fringes {
-            if let Some(raw) = self.raw.as_mut() {
-                raw[f.source.index()].push_fringe(f)?;
+            // The exchange files hold the target and the calibrator.
+            if let Some(set) = self
+                .raw
+                .as_mut()
+                .and_then(|raw| raw.get_mut(f.source.index()))
+            {
+                set.push_fringe(f)?;
             }
             let is_space = self.space_baseline(f.baseline);
             let phase = residual_phase(&f.vis, f.model);
@@ -346,6 +378,7 @@ impl FringeTap {
                 match f.source {
                     SourceRole::Target => entry.target_before.push(point),
                     SourceRole::Calibrator => entry.calibrator.push(point),
+                    SourceRole::Secondary => {}
                 }
             }
         }
@@ -363,6 +396,8 @@ pub struct ImagingTap {
     after_series: BTreeMap<[u16; 2], Vec<SeriesPoint>>,
     uncalibrated: u64,
     imager: Imager,
+    /// Bigradient runs: the imager of the target referenced to the calibrator alone.
+    primary_only: Option<Imager>,
     space: Vec<bool>,
     space_only: bool,
     nu0: f64,
@@ -372,7 +407,7 @@ pub struct ImagingTap {
 impl ImagingTap {
     /// A tap (and imager) for the run of `header`; `keep` keeps every visibility.
     pub fn new(s: &Settings, header: &RunHeader, keep: bool) -> Result<Self> {
-        let imager = Imager::new(ImagerConfig {
+        let config = ImagerConfig {
             pixels: s.imaging.pixels,
             pixel_size_rad: s.imaging.pixel_size_rad,
             clean_box_pixels: s.imaging.clean_box,
@@ -384,8 +419,14 @@ impl ImagingTap {
             } else {
                 Weighting::Natural
             },
-        })?;
+        };
+        let imager = Imager::new(config)?;
+        let primary_only = match s.bigradient {
+            Some(_) => Some(Imager::new(config)?),
+            None => None,
+        };
         Ok(ImagingTap {
+            primary_only,
             referenced: keep.then(|| exchange::VisibilitySet::new(s.channels)),
             stats: true,
             after: BTreeMap::new(),
@@ -418,7 +459,8 @@ impl ImagingTap {
                 let a = self.after.entry(c.baseline).or_default();
                 let error = wrap(
                     correlator::error_phase_rad(c.delay_error_s, c.tec_error, self.nu0)
-                        - c.phase_cal_rad,
+                        - c.phase_cal_rad
+                        - c.bigradient_phase_rad,
                 );
                 a.0.add(phase);
                 a.1.add(error);
@@ -437,14 +479,23 @@ impl ImagingTap {
                 continue;
             }
             let weight = 1.0 / (c.sigma_jy * c.sigma_jy).max(f64::MIN_POSITIVE);
+            // Ordinary phase referencing: the bigradient correction put back.
+            let undo = recordings::Complex::from_polar(1.0, c.bigradient_phase_rad);
             for v in &c.vis {
                 // V does not vary across the channels (section 4.1.3): grid at nu_0.
-                self.imager.add(&Visibility {
+                let vis = Visibility {
                     u_lambda: c.uvw_m[0] * self.to_lambda,
                     v_lambda: c.uvw_m[1] * self.to_lambda,
                     vis: *v,
                     weight,
-                });
+                };
+                self.imager.add(&vis);
+                if let Some(primary_only) = self.primary_only.as_mut() {
+                    primary_only.add(&Visibility {
+                        vis: v * undo,
+                        ..vis
+                    });
+                }
             }
         }
         Ok(())
@@ -497,6 +548,14 @@ impl Taps {
             .imager
             .finish()
             .context("imaging the phase-referenced target")?;
+        let primary_only_image = match imaging.primary_only {
+            Some(imager) => Some(
+                imager
+                    .finish()
+                    .context("imaging the target referenced to the calibrator alone")?,
+            ),
+            None => None,
+        };
         timing.insert("image_s", t.elapsed().as_secs_f64());
         let mut phases = fringes.before;
         for (b, (fringe, error)) in imaging.after {
@@ -519,7 +578,43 @@ impl Taps {
             }
             _ => None,
         };
+        let calibrator_shift_rad = crate::astrometry::target_image_shift_rad(
+            (s.target.ra_rad, s.target.dec_rad),
+            (s.calibrator.ra_rad, s.calibrator.dec_rad),
+            stations::geometric_errors::CalibratorPositionError {
+                east_rad: calibrator_error_rad.0,
+                north_rad: calibrator_error_rad.1,
+            }
+            .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
+        );
+        // Bigradient referencing ties the target's long-term phase to the secondary
+        // calibrator where referencing to the calibrator shows it: the calibrator's a priori
+        // error moves the image as in ordinary referencing, and the secondary's own a priori
+        // error moves it further.
+        let expected_shift_rad = match &s.bigradient {
+            Some(b) => {
+                let e = crate::pipeline::secondary_error_from_header(&header)?;
+                let secondary_shift = crate::astrometry::target_image_shift_rad(
+                    (s.target.ra_rad, s.target.dec_rad),
+                    (b.secondary.ra_rad, b.secondary.dec_rad),
+                    stations::geometric_errors::CalibratorPositionError {
+                        east_rad: e.0,
+                        north_rad: e.1,
+                    }
+                    .apriori_ra_dec(b.secondary.ra_rad, b.secondary.dec_rad),
+                );
+                (
+                    calibrator_shift_rad.0 + secondary_shift.0,
+                    calibrator_shift_rad.1 + secondary_shift.1,
+                )
+            }
+            None => calibrator_shift_rad,
+        };
         Ok(RunResult {
+            primary_only: primary_only_image.map(|image| crate::pipeline::ReferenceImage {
+                image,
+                expected_shift_rad: calibrator_shift_rad,
+            }),
             header,
             phases,
             space_series: series,
@@ -527,15 +622,7 @@ impl Taps {
             usage: samples.usage,
             orbit_tracks: samples.tracks,
             calibrator_error_rad,
-            expected_shift_rad: crate::astrometry::target_image_shift_rad(
-                (s.target.ra_rad, s.target.dec_rad),
-                (s.calibrator.ra_rad, s.calibrator.dec_rad),
-                stations::geometric_errors::CalibratorPositionError {
-                    east_rad: calibrator_error_rad.0,
-                    north_rad: calibrator_error_rad.1,
-                }
-                .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
-            ),
+            expected_shift_rad,
             image,
             uncalibrated: imaging.uncalibrated,
             timing,

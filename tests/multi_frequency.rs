@@ -39,7 +39,7 @@ fn controlled_residuals(nu_t: f64, nu_c: f64, d_tec: f64) -> Vec<f64> {
         reference_frequency_hz: nu_t,
         eta: 0.85,
         integration_s: 1.0,
-        sources: [field.clone(), field],
+        sources: vec![field.clone(), field],
         seed: 1,
         thermal_noise: false,
         calibrator_band: (nu_c != nu_t).then(|| Band {
@@ -82,7 +82,7 @@ fn controlled_residuals(nu_t: f64, nu_c: f64, d_tec: f64) -> Vec<f64> {
                 t_s: t,
                 pointing: schedule.pointing(t),
                 position_gcrs_m: [6.4e6 * f64::from(station), 0.0, 0.0],
-                los: [los, los],
+                los: vec![los, los],
             };
             for f in corr.process(sample).unwrap() {
                 assert_eq!(f.seq, seq_fringe);

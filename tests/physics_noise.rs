@@ -63,7 +63,7 @@ fn space_solutions(s: &Settings) -> Vec<CalSolution> {
         reference_frequency_hz: s.sky_frequency_hz,
         eta: s.eta,
         integration_s: 1.0,
-        sources: fields,
+        sources: fields.to_vec(),
         seed: s.seed,
         thermal_noise: true,
         calibrator_band: None,

@@ -121,7 +121,7 @@ impl Chain {
             reference_frequency_hz: s.sky_frequency_hz,
             eta: s.eta,
             integration_s: 1.0,
-            sources: fields,
+            sources: fields.to_vec(),
             seed: s.seed,
             thermal_noise: false,
             calibrator_band: None,
@@ -191,7 +191,7 @@ fn run_seed(base: &Settings, seed: u64) -> (Vec<Sight>, Vec<Vec<u32>>, SeedRun) 
     let mut cal_times = [Vec::new(), Vec::new()];
     for t in 0..s.duration_s {
         let ground = stations[0].sample(t);
-        let los = ground.los;
+        let los = ground.los.clone();
         sights.push(Sight {
             el: [los[0].elevation_rad, los[1].elevation_rad],
             az: [los[0].azimuth_rad, los[1].azimuth_rad],

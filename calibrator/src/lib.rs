@@ -37,8 +37,21 @@
 //! Resolving k needs the absolute delay (a group-delay solution far better than
 //! 1 / (nu_c |r - round r|)), which this stage does not model. With r = 1 the stage is
 //! exactly the ordinary one above.
+//!
+//! Bigradient phase referencing (section 5.1; Doi et al. 2006, PASJ 58, 777): with
+//! [`Calibrator::with_bigradient`] the schedule gives the target's slot of some cycles to a
+//! faint secondary calibrator close to the target. Its fringes are phase-referenced to the
+//! calibrator exactly as the target's are (eqs 4-5, 4-6); what remains on them is the
+//! differential error between the calibrator's direction and the secondary's, slowly varying
+//! because it comes from the separation (static troposphere and ionosphere, geometry) plus
+//! the secondary's thermal noise. That residual is vector-averaged over long solution
+//! intervals (a self-calibration of the secondary with a long solution interval, which beats
+//! its noise down where a single scan could not connect phases), interpolated to each target
+//! fringe and removed as well: see [`bigradient`].
 
 #![deny(missing_docs)]
+
+pub mod bigradient;
 
 use std::collections::BTreeMap;
 use std::f64::consts::{PI, TAU};
@@ -137,6 +150,8 @@ pub struct Calibrator {
     seq_calibrated: u64,
     /// nu_target / nu_calibrator (1 in ordinary phase referencing).
     ratio: f64,
+    /// The second step of bigradient phase referencing, if on.
+    bigradient: Option<bigradient::Bigradient>,
 }
 
 /// Phase in (-pi, pi].
@@ -168,7 +183,20 @@ impl Calibrator {
             seq_solutions: 0,
             seq_calibrated: 0,
             ratio: 1.0,
+            bigradient: None,
         }
+    }
+
+    /// Bigradient phase referencing: the secondary calibrator's scans (those the schedule's
+    /// [`SwitchingSchedule::slot_source`] gives it) are referenced to the calibrator, and
+    /// their residual, vector-averaged over solution intervals and accepted above an SNR,
+    /// is interpolated to every target fringe and removed ([`bigradient`]).
+    ///
+    /// # Panics
+    /// If the configuration is invalid (see [`bigradient::Bigradient::new`]).
+    pub fn with_bigradient(mut self, config: bigradient::BigradientConfig) -> Self {
+        self.bigradient = Some(bigradient::Bigradient::new(config));
+        self
     }
 
     /// Multi-frequency phase referencing: the calibrator is observed at nu_c and the target at
@@ -210,7 +238,10 @@ impl Calibrator {
         let n = self.schedule.cycle_of(f.t_s);
         let in_scan = match f.source {
             SourceRole::Calibrator => self.schedule.calibrator_scan(n).contains(&f.t_s),
-            SourceRole::Target => self.schedule.target_scan(n).contains(&f.t_s),
+            SourceRole::Target | SourceRole::Secondary => {
+                self.schedule.slot_source(n) == f.source
+                    && self.schedule.target_scan(n).contains(&f.t_s)
+            }
         };
         if !in_scan {
             return Err(CalibratorError::OffSchedule {
@@ -221,7 +252,7 @@ impl Calibrator {
         }
         // Every calibrator scan that ended before this fringe is complete on all baselines,
         // because fringes arrive in time order.
-        let mut out = if new_second {
+        let out = if new_second {
             self.close_scans_before(f.t_s)
         } else {
             CalibratorOutput::default()
@@ -243,9 +274,10 @@ impl Calibrator {
                 acc.seconds += 1;
                 acc.time_sum += f64::from(f.t_s);
             }
-            SourceRole::Target => state.waiting.entry(n).or_default().push(f),
+            SourceRole::Target | SourceRole::Secondary => {
+                state.waiting.entry(n).or_default().push(f)
+            }
         }
-        out.calibrated.sort_by_key(|c| (c.t_s, c.baseline));
         Ok(out)
     }
 
@@ -254,8 +286,56 @@ impl Calibrator {
         self.close_scans_before(u32::MAX)
     }
 
+    /// Number the solutions and, with bigradient referencing on, pass the referenced
+    /// fringes through its second step (which releases target fringes once the secondary's
+    /// solutions around them are known); `now` is the stream time (`u32::MAX` at the end).
+    fn finish_step(
+        &mut self,
+        now: u32,
+        mut solutions: Vec<CalSolution>,
+        referenced: Vec<(SourceRole, CalibratedFringe)>,
+    ) -> CalibratorOutput {
+        // Every slot scan n is referenced once calibrator scan n + 1 has ended, so all
+        // fringes before the start of the cycle after the last one referenced are in.
+        let horizon = if now == u32::MAX {
+            u32::MAX
+        } else {
+            let m = self.schedule.cycle_of(now);
+            if self.schedule.calibrator_scan(m).end <= now {
+                self.schedule.calibrator_scan(m).start
+            } else {
+                self.schedule
+                    .calibrator_scan(m.saturating_sub(1))
+                    .start
+                    .min(self.schedule.calibrator_scan(m).start)
+                    * u32::from(m > 0)
+            }
+        };
+        let calibrated = match self.bigradient.as_mut() {
+            None => referenced.into_iter().map(|(_, c)| c).collect(),
+            Some(b) => {
+                let (secondary, released) = b.step(horizon, referenced);
+                solutions.extend(secondary);
+                released
+            }
+        };
+        for s in solutions.iter_mut() {
+            s.seq = self.seq_solutions;
+            self.seq_solutions += 1;
+        }
+        let mut calibrated: Vec<CalibratedFringe> = calibrated;
+        for c in calibrated.iter_mut() {
+            c.seq = self.seq_calibrated;
+            self.seq_calibrated += 1;
+        }
+        CalibratorOutput {
+            solutions,
+            calibrated,
+        }
+    }
+
     fn close_scans_before(&mut self, t_s: u32) -> CalibratorOutput {
-        let mut out = CalibratorOutput::default();
+        let mut solutions = Vec::new();
         let schedule = self.schedule;
         let mut ready: Vec<(Fringe, Option<Line>)> = Vec::new();
         for (baseline, state) in self.baselines.iter_mut() {
@@ -271,8 +351,9 @@ impl Calibrator {
                 };
                 let phase = wrap(acc.sum.arg());
                 let centre = acc.time_sum / f64::from(acc.seconds);
-                out.solutions.push(CalSolution {
+                solutions.push(CalSolution {
                     seq: 0,
+                    source: SourceRole::Calibrator,
                     baseline: *baseline,
                     cycle: n,
                     t_centre_s: centre,
@@ -333,55 +414,52 @@ impl Calibrator {
                 state.connected.retain(|&k, _| k > n);
             }
         }
-        for s in out.solutions.iter_mut() {
-            s.seq = self.seq_solutions;
-            self.seq_solutions += 1;
-        }
         ready.sort_by_key(|(f, _)| (f.t_s, f.baseline));
-        for (f, line) in ready {
-            let c = self.calibrated(f, line);
-            out.calibrated.push(c);
-        }
-        out
+        let referenced = ready
+            .into_iter()
+            .map(|(f, line)| (f.source, calibrated(f, line)))
+            .collect();
+        self.finish_step(t_s, solutions, referenced)
     }
+}
 
-    /// Apply eq 4-6 with the interpolation line of eq 4-5, or flag when there is none.
-    fn calibrated(&mut self, f: Fringe, line: Option<Line>) -> CalibratedFringe {
-        let seq = self.seq_calibrated;
-        self.seq_calibrated += 1;
-        match line {
-            Some(line) => {
-                let phase_cal = line.phi_n + line.slope * (f64::from(f.t_s) - line.t_n);
-                let rot = Complex::from_polar(1.0, -phase_cal);
-                CalibratedFringe {
-                    seq,
-                    t_s: f.t_s,
-                    baseline: f.baseline,
-                    uvw_m: f.uvw_m,
-                    flags: f.flags,
-                    sigma_jy: f.sigma_jy,
-                    model: f.model,
-                    delay_error_s: f.delay_error_s,
-                    tec_error: f.tec_error,
-                    phase_cal_rad: phase_cal,
-                    phase_adjust_rad: line.adjust,
-                    vis: f.vis.iter().map(|v| v * rot).collect(),
-                }
-            }
-            None => CalibratedFringe {
-                seq,
+/// Apply eq 4-6 with the interpolation line of eq 4-5, or flag when there is none. The
+/// sequence number is given when the fringe is emitted.
+fn calibrated(f: Fringe, line: Option<Line>) -> CalibratedFringe {
+    match line {
+        Some(line) => {
+            let phase_cal = line.phi_n + line.slope * (f64::from(f.t_s) - line.t_n);
+            let rot = Complex::from_polar(1.0, -phase_cal);
+            CalibratedFringe {
+                seq: 0,
                 t_s: f.t_s,
                 baseline: f.baseline,
                 uvw_m: f.uvw_m,
-                flags: f.flags | Flags::NO_CALIBRATION,
+                flags: f.flags,
                 sigma_jy: f.sigma_jy,
                 model: f.model,
                 delay_error_s: f.delay_error_s,
                 tec_error: f.tec_error,
-                phase_cal_rad: 0.0,
-                phase_adjust_rad: 0.0,
-                vis: f.vis,
-            },
+                phase_cal_rad: phase_cal,
+                phase_adjust_rad: line.adjust,
+                bigradient_phase_rad: 0.0,
+                vis: f.vis.iter().map(|v| v * rot).collect(),
+            }
         }
+        None => CalibratedFringe {
+            seq: 0,
+            t_s: f.t_s,
+            baseline: f.baseline,
+            uvw_m: f.uvw_m,
+            flags: f.flags | Flags::NO_CALIBRATION,
+            sigma_jy: f.sigma_jy,
+            model: f.model,
+            delay_error_s: f.delay_error_s,
+            tec_error: f.tec_error,
+            phase_cal_rad: 0.0,
+            phase_adjust_rad: 0.0,
+            bigradient_phase_rad: 0.0,
+            vis: f.vis,
+        },
     }
 }

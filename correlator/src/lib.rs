@@ -20,6 +20,9 @@
 //! dispersive phase `+2 pi kappa TEC / (c nu_c)`), its visibility at its own `nu_0`, and its
 //! noise from its own SEFDs (which the stations report per source) and channel width.
 //!
+//! In bigradient phase referencing (section 5.1) a third source, the secondary calibrator, is
+//! observed in the target's band; its fringes are formed like the target's.
+//!
 //! The correlator's a priori delay model is taken as perfect except for the delay errors the
 //! stations report; geometry enters only through (u, v, w).
 
@@ -37,7 +40,7 @@ use recordings::{Complex, Flags, Fringe, Pointing, SourceRole, StationSample};
 /// Speed of light, m/s.
 pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
 
-/// A source of the pair as the correlator sees it: its phase centre and its brightness.
+/// A source as the correlator sees it: its phase centre and its brightness.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SourceField {
     /// Phase-centre right ascension (ICRS), rad.
@@ -74,8 +77,10 @@ pub struct CorrelatorConfig {
     pub eta: f64,
     /// Integration time of one fringe, s.
     pub integration_s: f64,
-    /// Target and calibrator, indexed by [`SourceRole::index`].
-    pub sources: [SourceField; 2],
+    /// Target, calibrator and (bigradient runs) secondary calibrator, indexed by
+    /// [`SourceRole::index`]: two or three. Every station sample must carry as many lines of
+    /// sight.
+    pub sources: Vec<SourceField>,
     /// Master seed of the run.
     pub seed: u64,
     /// Add thermal noise (switch off to study the propagation errors alone).
@@ -117,6 +122,20 @@ pub enum CorrelatorError {
         station: u16,
         /// Configured number of stations.
         n_stations: usize,
+    },
+    /// A sample does not carry one line of sight per configured source.
+    #[error(
+        "station {station} at t = {t_s} s: {got} lines of sight, expected {expected} (one per source)"
+    )]
+    LinesOfSight {
+        /// Station index.
+        station: u16,
+        /// Its second.
+        t_s: u32,
+        /// Lines of sight in the sample.
+        got: usize,
+        /// Configured sources.
+        expected: usize,
     },
     /// A station's stream skipped or repeated a sequence number.
     #[error("station {station}: sequence gap, expected {expected} got {got}")]
@@ -167,7 +186,13 @@ impl Correlator {
                 cfg.n_stations
             )));
         }
-        for role in SourceRole::BOTH {
+        if !(2..=3).contains(&cfg.sources.len()) {
+            return Err(CorrelatorError::Config(format!(
+                "{} sources: need the target, the calibrator and at most a secondary calibrator",
+                cfg.sources.len()
+            )));
+        }
+        for &role in &SourceRole::ALL[..cfg.sources.len()] {
             let (freqs, width, nu0) = cfg.band(role);
             if freqs.is_empty() {
                 return Err(CorrelatorError::Config(format!(
@@ -202,7 +227,7 @@ impl Correlator {
         }
         // The noise stream of a baseline advances by the larger band's channels per second
         // (target and calibrator never share a second).
-        let m = SourceRole::BOTH
+        let m = SourceRole::ALL[..cfg.sources.len()]
             .iter()
             .map(|&role| cfg.band(role).0.len())
             .max()
@@ -231,6 +256,14 @@ impl Correlator {
             return Err(CorrelatorError::UnknownStation {
                 station: sample.station,
                 n_stations: n,
+            });
+        }
+        if sample.los.len() != self.cfg.sources.len() {
+            return Err(CorrelatorError::LinesOfSight {
+                station: sample.station,
+                t_s: sample.t_s,
+                got: sample.los.len(),
+                expected: self.cfg.sources.len(),
             });
         }
         if sample.seq != self.next_seq_in[st] {

@@ -18,7 +18,7 @@ fn sample(station: u16, delay: DelayErrors) -> StationSample {
         t_s: 0,
         pointing: Pointing::OnSource(SourceRole::Calibrator),
         position_gcrs_m: [6.4e6 * f64::from(station), 0.0, 0.0],
-        los: [los, los],
+        los: vec![los, los],
     }
 }
 
@@ -37,7 +37,7 @@ fn fringe_phases_follow_eqs_4_1_and_4_2_per_channel() {
         reference_frequency_hz: 8.4e9,
         eta: 0.85,
         integration_s: 1.0,
-        sources: [field.clone(), field],
+        sources: vec![field.clone(), field],
         seed: 1,
         thermal_noise: false,
         calibrator_band: None,

@@ -4,8 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Complex, Flags};
 
-/// One of the two sources of a phase-referencing pair. On the wire a `uint8`: 0 target,
-/// 1 calibrator (the ros2msg schemas of [`crate::wire`]).
+/// One of the sources of a phase-referencing observation: the target and its calibrator, and
+/// in bigradient phase referencing (section 5.1; Doi et al. 2006) a faint secondary
+/// calibrator close to the target. On the wire a `uint8`: 0 target, 1 calibrator, 2 secondary
+/// calibrator (the ros2msg schemas of [`crate::wire`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(into = "u8", try_from = "u8")]
 pub enum SourceRole {
@@ -13,17 +15,28 @@ pub enum SourceRole {
     Calibrator,
     /// The target (superscript t in the paper).
     Target,
+    /// The faint secondary calibrator of bigradient phase referencing, close to the target:
+    /// phase-referenced to the calibrator, its long-term residual corrects the target.
+    Secondary,
 }
 
 impl SourceRole {
     /// Both roles, in the order used by [`StationSample::los`]: target first.
     pub const BOTH: [SourceRole; 2] = [SourceRole::Target, SourceRole::Calibrator];
 
+    /// The three roles of a bigradient observation, in the order of [`StationSample::los`].
+    pub const ALL: [SourceRole; 3] = [
+        SourceRole::Target,
+        SourceRole::Calibrator,
+        SourceRole::Secondary,
+    ];
+
     /// Index into [`StationSample::los`].
     pub fn index(self) -> usize {
         match self {
             SourceRole::Target => 0,
             SourceRole::Calibrator => 1,
+            SourceRole::Secondary => 2,
         }
     }
 
@@ -32,18 +45,19 @@ impl SourceRole {
         match self {
             SourceRole::Target => "target",
             SourceRole::Calibrator => "calibrator",
+            SourceRole::Secondary => "secondary calibrator",
         }
     }
 }
 
 /// What a station's antenna does during one second of the switching schedule. On the wire a
-/// `uint8`: 0 slewing, 1 on the target, 2 on the calibrator.
+/// `uint8`: 0 slewing, 1 on the target, 2 on the calibrator, 3 on the secondary calibrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(into = "u8", try_from = "u8")]
 pub enum Pointing {
     /// On source, recording the given source.
     OnSource(SourceRole),
-    /// Moving between the two sources; no data.
+    /// Moving between sources; no data.
     Slewing,
 }
 
@@ -59,8 +73,9 @@ impl TryFrom<u8> for SourceRole {
         match v {
             0 => Ok(SourceRole::Target),
             1 => Ok(SourceRole::Calibrator),
+            2 => Ok(SourceRole::Secondary),
             _ => Err(format!(
-                "source role {v}: must be 0 (target) or 1 (calibrator)"
+                "source role {v}: must be 0 (target), 1 (calibrator) or 2 (secondary calibrator)"
             )),
         }
     }
@@ -80,9 +95,9 @@ impl TryFrom<u8> for Pointing {
     fn try_from(v: u8) -> Result<Self, String> {
         match v {
             0 => Ok(Pointing::Slewing),
-            1 | 2 => Ok(Pointing::OnSource(SourceRole::try_from(v - 1)?)),
+            1..=3 => Ok(Pointing::OnSource(SourceRole::try_from(v - 1)?)),
             _ => Err(format!(
-                "pointing {v}: must be 0 (slewing), 1 (target) or 2 (calibrator)"
+                "pointing {v}: must be 0 (slewing), 1 (target), 2 (calibrator) or 3 (secondary calibrator)"
             )),
         }
     }
@@ -175,17 +190,22 @@ pub struct StationSample {
     pub pointing: Pointing,
     /// True GCRS position of the antenna's reference point, metres.
     pub position_gcrs_m: [f64; 3],
-    /// Both lines of sight, indexed by [`SourceRole::index`] (target first), so that a
-    /// recording shows the errors toward both sources every second.
-    pub los: [LineOfSight; 2],
+    /// Every source's line of sight, indexed by [`SourceRole::index`] (target, calibrator,
+    /// and in bigradient runs the secondary calibrator), so that a recording shows the
+    /// errors toward every source every second.
+    pub los: Vec<LineOfSight>,
 }
 
 impl StationSample {
-    /// Flags for the data recorded this second: slewing, or the pointed source's own flags.
+    /// Flags for the data recorded this second: slewing, or the pointed source's own flags
+    /// ([`Flags::STATION_FLAGGED`] if the sample has no line of sight to it).
     pub fn data_flags(&self) -> Flags {
         match self.pointing {
             Pointing::Slewing => Flags::SLEWING,
-            Pointing::OnSource(role) => self.los[role.index()].flags,
+            Pointing::OnSource(role) => self
+                .los
+                .get(role.index())
+                .map_or(Flags::STATION_FLAGGED, |l| l.flags),
         }
     }
 }
@@ -221,15 +241,21 @@ pub struct Fringe {
     pub vis: Vec<Complex>,
 }
 
-/// The vector-averaged calibrator phase of one baseline and one calibrator scan
-/// (the overbar quantities of eq 4-5).
+/// The vector-averaged calibrator phase of one baseline and one calibrator scan (the
+/// overbar quantities of eq 4-5); in bigradient phase referencing also the vector-averaged
+/// residual phase of the secondary calibrator over one solution interval.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CalSolution {
     /// Sequence number in the solution stream.
     pub seq: u64,
+    /// Whose solution: [`SourceRole::Calibrator`] (a calibrator scan, eq 4-5) or
+    /// [`SourceRole::Secondary`] (the secondary calibrator's phase after referencing to the
+    /// calibrator, averaged over a bigradient solution interval).
+    pub source: SourceRole,
     /// Station indices `(i, j)`, `i < j`.
     pub baseline: [u16; 2],
-    /// Index of the switching cycle the scan belongs to.
+    /// Index of the switching cycle the scan belongs to (for a secondary solution: the
+    /// index of its bigradient solution interval).
     pub cycle: u32,
     /// Centre time of the scan (t^c_n of eq 4-5), seconds since the start.
     pub t_centre_s: f64,
@@ -266,6 +292,10 @@ pub struct CalibratedFringe {
     pub phase_cal_rad: f64,
     /// Phi_adj of eq 4-5 used for this interval: -2 pi, 0 or +2 pi.
     pub phase_adjust_rad: f64,
-    /// The compensated fringe per channel, F' = F exp(-j Phi_cal) (eq 4-6), Jy.
+    /// Bigradient phase referencing: the secondary calibrator's interpolated long-term
+    /// residual phase that was removed as well, radians (0 in ordinary phase referencing).
+    pub bigradient_phase_rad: f64,
+    /// The compensated fringe per channel, F' = F exp(-j (Phi_cal + bigradient phase))
+    /// (eq 4-6), Jy.
     pub vis: Vec<Complex>,
 }

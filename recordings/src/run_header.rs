@@ -22,7 +22,7 @@ pub struct StationInfo {
     pub sefd_zenith_jy: f64,
 }
 
-/// One source of the pair.
+/// One source of the observation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SourceInfo {
     /// Name used in reports.
@@ -64,8 +64,9 @@ pub struct RunHeader {
     pub duration_s: u32,
     /// Stations in stream index order.
     pub stations: Vec<StationInfo>,
-    /// Target then calibrator (index by `SourceRole::index`).
-    pub sources: [SourceInfo; 2],
+    /// Target, calibrator and, in bigradient runs, the secondary calibrator (index by
+    /// `SourceRole::index`).
+    pub sources: Vec<SourceInfo>,
     /// Sky frequency of each channel, Hz (nu = nu_0 + m/M dnu, section 4.1.3).
     pub channel_frequencies_hz: Vec<f64>,
     /// Width of one channel, Hz.

@@ -17,6 +17,10 @@ pub struct SwitchingSchedule {
     pub target_scan_s: u32,
     /// Duration of each of the two slews per cycle, s.
     pub slew_s: u32,
+    /// Bigradient phase referencing (section 5.1): every `secondary_every`-th cycle observes
+    /// the secondary calibrator in the target's slot (cycles k - 1, 2k - 1, ...); 0 for none.
+    #[serde(default)]
+    pub secondary_every: u32,
 }
 
 impl SwitchingSchedule {
@@ -45,7 +49,25 @@ impl SwitchingSchedule {
             calibrator_scan_s,
             target_scan_s,
             slew_s: rest / 2,
+            secondary_every: 0,
         })
+    }
+
+    /// This schedule with the target's slot of every `every`-th cycle given to the secondary
+    /// calibrator of bigradient phase referencing (0: never).
+    pub fn with_secondary_every(mut self, every: u32) -> Self {
+        self.secondary_every = every;
+        self
+    }
+
+    /// Which source cycle `n`'s second slot observes: the target, or every
+    /// `secondary_every`-th cycle the secondary calibrator.
+    pub fn slot_source(&self, n: u32) -> SourceRole {
+        if self.secondary_every > 0 && n % self.secondary_every == self.secondary_every - 1 {
+            SourceRole::Secondary
+        } else {
+            SourceRole::Target
+        }
     }
 
     /// The cycle that second `t` belongs to.
@@ -64,7 +86,7 @@ impl SwitchingSchedule {
         if o < self.calibrator_scan_s {
             Pointing::OnSource(SourceRole::Calibrator)
         } else if o >= self.target_offset_s() && o < self.target_offset_s() + self.target_scan_s {
-            Pointing::OnSource(SourceRole::Target)
+            Pointing::OnSource(self.slot_source(self.cycle_of(t_s)))
         } else {
             Pointing::Slewing
         }
@@ -76,7 +98,8 @@ impl SwitchingSchedule {
         s..s + self.calibrator_scan_s
     }
 
-    /// The seconds of the target scan of cycle `n`.
+    /// The seconds of the second slot of cycle `n`: the target's scan, or the secondary
+    /// calibrator's when [`SwitchingSchedule::slot_source`] says so.
     pub fn target_scan(&self, n: u32) -> std::ops::Range<u32> {
         let s = n * self.cycle_s + self.target_offset_s();
         s..s + self.target_scan_s
@@ -116,5 +139,25 @@ mod tests {
                 .contains("whole-second")
         );
         assert!(SwitchingSchedule::new(40, 0, 10).is_err());
+    }
+
+    #[test]
+    fn every_third_cycle_observes_the_secondary_calibrator() {
+        let s = SwitchingSchedule::new(60, 20, 20)
+            .unwrap()
+            .with_secondary_every(3);
+        let second_slot = |n: u32| s.pointing(n * 60 + 30);
+        let target = Pointing::OnSource(SourceRole::Target);
+        let secondary = Pointing::OnSource(SourceRole::Secondary);
+        assert_eq!(
+            (0..7).map(second_slot).collect::<Vec<_>>(),
+            [target, target, secondary, target, target, secondary, target]
+        );
+        // The calibrator's slot is untouched.
+        assert_eq!(
+            s.pointing(2 * 60),
+            Pointing::OnSource(SourceRole::Calibrator)
+        );
+        assert_eq!(s.pointing(2 * 60 + 25), Pointing::Slewing);
     }
 }

@@ -19,6 +19,8 @@ pub mod component {
     pub const CALIBRATOR_POSITION: u64 = 6;
     /// The ionosphere of one ground station (MS-TID phase, VTEC error, TEC screen).
     pub const IONOSPHERE: u64 = 7;
+    /// The per-pass position error of the secondary calibrator (bigradient runs).
+    pub const SECONDARY_POSITION: u64 = 8;
 }
 
 /// SplitMix64 finaliser (Steele, Lea & Flood 2014): a bijective 64-bit mixer.

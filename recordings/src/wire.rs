@@ -168,27 +168,30 @@ aris/DelayErrors delay\n",
 const COMPLEX: (&str, &str) = ("aris/Complex", "float64 re\nfloat64 im\n");
 const FRINGE: (&str, &str) = (
     "aris/Fringe",
-    "uint64 seq\nuint32 t_s\nuint16[2] baseline\nuint8 source # 0 target, 1 calibrator\n\
+    "uint64 seq\nuint32 t_s\nuint16[2] baseline\nuint8 source # 0 target, 1 calibrator, 2 secondary calibrator\n\
 float64[3] uvw_m\nuint16 flags\nfloat64 sigma_jy\naris/Complex model\nfloat64 delay_error_s\n\
 float64 tec_error\naris/Complex[] vis\n",
 );
 const CAL_SOLUTION: (&str, &str) = (
     "aris/CalSolution",
-    "uint64 seq\nuint16[2] baseline\nuint32 cycle\nfloat64 t_centre_s\nfloat64 phase_rad\n\
+    "uint64 seq\nuint8 source # 1 calibrator, 2 secondary calibrator\nuint16[2] baseline\n\
+uint32 cycle\nfloat64 t_centre_s\nfloat64 phase_rad\n\
 float64 amplitude_jy\nuint32 n_samples\n",
 );
 const CALIBRATED_FRINGE: (&str, &str) = (
     "aris/CalibratedFringe",
     "uint64 seq\nuint32 t_s\nuint16[2] baseline\nfloat64[3] uvw_m\nuint16 flags\n\
 float64 sigma_jy\naris/Complex model\nfloat64 delay_error_s\nfloat64 tec_error\n\
-float64 phase_cal_rad\nfloat64 phase_adjust_rad\naris/Complex[] vis\n",
+float64 phase_cal_rad\nfloat64 phase_adjust_rad\nfloat64 bigradient_phase_rad\n\
+aris/Complex[] vis\n",
 );
 
 impl StreamMessage for StationSample {
     const TYPE_NAME: &'static str = "aris/msg/StationSample";
     const DEFINITION: &'static str = "uint64 seq\nuint16 station\nuint32 t_s\n\
-uint8 pointing # 0 slewing, 1 target, 2 calibrator\nfloat64[3] position_gcrs_m\n\
-aris/LineOfSight[2] los # 0 target, 1 calibrator\n";
+uint8 pointing # 0 slewing, 1 target, 2 calibrator, 3 secondary calibrator\n\
+float64[3] position_gcrs_m\n\
+aris/LineOfSight[] los # 0 target, 1 calibrator, 2 secondary calibrator (bigradient runs)\n";
     const DEPENDENCIES: &'static [(&'static str, &'static str)] = &[LINE_OF_SIGHT, DELAY_ERRORS];
     fn seq(&self) -> u64 {
         self.seq
@@ -257,7 +260,7 @@ mod tests {
             t_s: 7,
             pointing: Pointing::OnSource(SourceRole::Calibrator),
             position_gcrs_m: [1.0, -2.0, 3.5e6],
-            los: [los, los],
+            los: vec![los, los],
         }
     }
 
@@ -268,8 +271,10 @@ mod tests {
         assert_eq!(decode::<StationSample>(&bytes).unwrap(), s);
         // Hand layout from the schema: header 4, then (offsets from byte 4)
         // seq u64 @0, station u16 @8, t_s u32 @12, pointing u8 @16, 7 pad, 3 f64 @24..48,
-        // 2 x LineOfSight: 3 f64 + u16 + 6 pad + 8 f64 = 96 each -> 48 + 192 = 240.
-        assert_eq!(bytes.len(), 4 + 240);
+        // the sequence length u32 @48, 4 pad, 2 x LineOfSight: 3 f64 + u16 + 6 pad + 8 f64 =
+        // 96 each -> 56 + 192 = 248.
+        assert_eq!(bytes.len(), 4 + 248);
+        assert_eq!(&bytes[52..56], &2u32.to_le_bytes(), "two lines of sight");
         assert_eq!(&bytes[4..12], &7u64.to_le_bytes());
         assert_eq!(&bytes[12..14], &3u16.to_le_bytes());
         assert_eq!(&bytes[16..20], &7u32.to_le_bytes());

@@ -19,6 +19,37 @@ pub struct RawConfig {
     pub geometric: RawGeometric,
     pub noise: RawNoise,
     pub imaging: RawImaging,
+    #[serde(default)]
+    pub bigradient: RawBigradient,
+}
+
+/// `[bigradient]` (absent in configurations older than it: off).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBigradient {
+    pub enabled: bool,
+    pub secondary_flux: String,
+    pub secondary_separation: String,
+    pub secondary_position_angle: String,
+    pub secondary_every: i64,
+    pub solution_interval: String,
+    pub min_snr: f64,
+    pub secondary_position_error: String,
+}
+
+impl Default for RawBigradient {
+    fn default() -> Self {
+        RawBigradient {
+            enabled: false,
+            secondary_flux: "10 mJy".into(),
+            secondary_separation: "0.25 deg".into(),
+            secondary_position_angle: "90 deg".into(),
+            secondary_every: 3,
+            solution_interval: "30 min".into(),
+            min_snr: 4.0,
+            secondary_position_error: "0 mas".into(),
+        }
+    }
 }
 
 /// `[observation]`.

@@ -127,6 +127,27 @@ pub struct Settings {
     pub thermal_noise: bool,
     /// Imaging.
     pub imaging: ImagingSettings,
+    /// Bigradient phase referencing (section 5.1), or `None` for ordinary phase referencing.
+    pub bigradient: Option<BigradientSettings>,
+}
+
+/// Bigradient phase referencing (section 5.1; Doi et al. 2006): a faint secondary calibrator
+/// close to the target, observed in the target's slot every few cycles, phase-referenced to
+/// the calibrator; its long-term residual corrects the target (`calibrator::bigradient`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BigradientSettings {
+    /// The secondary calibrator (a point source at its phase centre).
+    pub secondary: SourceSettings,
+    /// Its separation from the target, rad.
+    pub separation_rad: f64,
+    /// Every this many cycles the target's slot observes the secondary (at least 2).
+    pub every: u32,
+    /// Solution interval of the secondary's residual, s.
+    pub solution_interval_s: u32,
+    /// Smallest SNR of an accepted secondary solution.
+    pub min_snr: f64,
+    /// Per-axis standard deviation of the secondary's a priori position error, rad.
+    pub position_error_sigma_rad: f64,
 }
 
 /// The band the calibrator is observed in (section 5.1, multi-frequency phase referencing):
@@ -178,6 +199,16 @@ impl Settings {
         self.calibrator_band
             .zenith_opacity
             .unwrap_or(self.zenith_opacity)
+    }
+
+    /// The sources in [`recordings::SourceRole::index`] order: target, calibrator and, in
+    /// bigradient runs, the secondary calibrator.
+    pub fn sources(&self) -> Vec<&SourceSettings> {
+        let mut v = vec![&self.target, &self.calibrator];
+        if let Some(b) = &self.bigradient {
+            v.push(&b.secondary);
+        }
+        v
     }
 
     /// Whether the calibrator is observed at another frequency than the target (section 5.1).
@@ -688,6 +719,60 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
     }
     let multi_frequency = cal_sky_frequency_hz != sky_frequency_hz;
 
+    // [bigradient]
+    let bg = &raw.bigradient;
+    let secondary_flux = r.ranged(
+        "bigradient.secondary_flux",
+        &bg.secondary_flux,
+        FluxDensity,
+        positive,
+        "must be positive",
+    );
+    let secondary_separation_rad = r.ranged(
+        "bigradient.secondary_separation",
+        &bg.secondary_separation,
+        Angle,
+        |v| v > 0.0 && v <= 30f64.to_radians(),
+        "must be more than 0 and at most 30 deg",
+    );
+    let secondary_pa_rad = r.quantity(
+        "bigradient.secondary_position_angle",
+        &bg.secondary_position_angle,
+        Angle,
+    );
+    let solution_interval_s =
+        r.whole_seconds("bigradient.solution_interval", &bg.solution_interval);
+    let secondary_position_sigma_rad = r.ranged(
+        "bigradient.secondary_position_error",
+        &bg.secondary_position_error,
+        Angle,
+        |v| v >= 0.0,
+        "must not be negative",
+    );
+    if bg.enabled {
+        if multi_frequency {
+            r.fail(
+                "bigradient.enabled",
+                "bigradient phase referencing with the calibrator at another frequency (frequency.calibrator_sky_frequency) is not supported",
+            );
+        }
+        if !(2..=1000).contains(&bg.secondary_every) {
+            r.fail(
+                "bigradient.secondary_every",
+                format!(
+                    "{}: must be 2 to 1000 cycles (1 would leave no target scans)",
+                    bg.secondary_every
+                ),
+            );
+        }
+        if !(bg.min_snr.is_finite() && bg.min_snr >= 0.0) {
+            r.fail(
+                "bigradient.min_snr",
+                format!("{}: must be a non-negative number", bg.min_snr),
+            );
+        }
+    }
+
     // [schedule]
     let sc = &raw.schedule;
     let cycle = r.whole_seconds("schedule.cycle", &sc.cycle);
@@ -702,8 +787,25 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
                 calibrator_scan_s: 1,
                 target_scan_s: 1,
                 slew_s: 0,
+                secondary_every: 0,
             }
         }
+    };
+    let schedule = if bg.enabled {
+        let every = bg.secondary_every.clamp(2, 1000) as u32;
+        if solution_interval_s < every * cycle {
+            r.fail(
+                "bigradient.solution_interval",
+                format!(
+                    "\"{}\" is shorter than the {} s between two secondary-calibrator scans (secondary_every x schedule.cycle)",
+                    bg.solution_interval,
+                    every * cycle
+                ),
+            );
+        }
+        schedule.with_secondary_every(every)
+    } else {
+        schedule
     };
     if cycle > duration_s {
         r.fail(
@@ -1162,7 +1264,25 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         separation_rad / 2.0,
         position_angle_rad,
     );
+    // The secondary calibrator, seen from the target.
+    let (s_ra, s_dec) = offset_position(t_ra, t_dec, secondary_separation_rad, secondary_pa_rad);
+    let bigradient = bg.enabled.then(|| BigradientSettings {
+        secondary: SourceSettings {
+            ra_rad: s_ra,
+            dec_rad: s_dec,
+            flux_jy: secondary_flux,
+            offset_east_rad: 0.0,
+            offset_north_rad: 0.0,
+            model: correlator::SourceModel::point(secondary_flux),
+        },
+        separation_rad: secondary_separation_rad,
+        every: schedule.secondary_every,
+        solution_interval_s,
+        min_snr: bg.min_snr,
+        position_error_sigma_rad: secondary_position_sigma_rad,
+    });
     Ok(Settings {
+        bigradient,
         start_utc: o.start.clone(),
         duration_s,
         seed: o.seed,

@@ -41,7 +41,8 @@ use recordings::{
 use crate::eclipse::{eclipse_flags, sun_gcrs_from_frame};
 use crate::frames::{Direction, FrameError, limb_angle_rad, source_unit_vector};
 use crate::geometric_errors::{
-    GeometricError, GeometricErrorConfig, GeometricErrors, OdErrorModel, StationPositionError,
+    CalibratorPositionError, GeometricError, GeometricErrorConfig, GeometricErrors, OdErrorModel,
+    StationPositionError,
 };
 use crate::ionosphere::{IonosphereError, IonosphereParams, IonosphereScreen, LocalClock};
 use crate::orbit::{J2SecularOrbit, KeplerOrbit, OrbitError, StateVector};
@@ -136,8 +137,9 @@ pub struct ArrayConfig {
     pub duration_s: u32,
     /// The switching schedule.
     pub schedule: SwitchingSchedule,
-    /// (RA, Dec) of target then calibrator, rad.
-    pub sources: [(f64, f64); 2],
+    /// (RA, Dec) of the target, the calibrator and, in bigradient phase referencing, the
+    /// secondary calibrator, rad (indexed by `SourceRole::index`; two or three sources).
+    pub sources: Vec<(f64, f64)>,
     /// Ground antennas, stream indices 0..n_ground.
     pub ground: Vec<GroundSpec>,
     /// Orbiting antennas, stream indices after the ground ones.
@@ -153,6 +155,9 @@ pub struct ArrayConfig {
     pub geometric: GeometricErrorConfig,
     /// Master seed.
     pub seed: u64,
+    /// Per-axis standard deviation of the secondary calibrator's a priori position error,
+    /// rad (bigradient runs; table 4-1's calibrator position error is 0.3 mas).
+    pub secondary_position_sigma_rad: f64,
 }
 
 /// What can go wrong while planning the stations.
@@ -200,6 +205,9 @@ pub enum ArrayError {
         /// Cause.
         source: GeometricError,
     },
+    /// Not two or three sources.
+    #[error("{0} sources: need the target and the calibrator, and at most a secondary calibrator")]
+    Sources(usize),
     /// A station index past the end of the array.
     #[error("station index {index} but the array has {n} stations")]
     NoSuchStation {
@@ -217,6 +225,8 @@ pub struct ArrayPlan {
     epoch: ObservingEpoch,
     /// The per-pass EOP and calibrator draws with the true and a priori Earth orientation.
     geometric: GeometricErrors,
+    /// The secondary calibrator's a priori position error (bigradient runs only).
+    secondary_position: Option<CalibratorPositionError>,
     spectrum: Option<TroposphereSpectrum>,
     /// The unit-amplitude TEC-screen spectrum, fitted once for every station.
     iono_spectrum: Option<TroposphereSpectrum>,
@@ -242,8 +252,8 @@ enum Kind {
         static_zenith_path_m: f64,
     },
     Space {
-        /// SEFD on each source (target, calibrator), Jy.
-        sefd_jy: [f64; 2],
+        /// SEFD on each source (target, calibrator, secondary calibrator), Jy.
+        sefd_jy: [f64; MAX_SOURCES],
     },
 }
 
@@ -273,13 +283,18 @@ pub struct Station {
     schedule: SwitchingSchedule,
     /// Per second: GCRS position, m.
     positions: Arc<[[f64; 3]]>,
-    /// Per second and source (target, calibrator).
-    sights: Arc<[[Sight; 2]]>,
+    /// Number of sources (2, or 3 with a secondary calibrator).
+    n_sources: usize,
+    /// Per second and source (target, calibrator, secondary).
+    sights: Arc<[[Sight; MAX_SOURCES]]>,
     /// Per second and source: the observing-constraint flags of an orbiting antenna.
-    constraints: Arc<[[Flags; 2]]>,
+    constraints: Arc<[[Flags; MAX_SOURCES]]>,
     /// Per second and source: the geometric delay errors.
-    geometric: Arc<[[GeometricDelay; 2]]>,
+    geometric: Arc<[[GeometricDelay; MAX_SOURCES]]>,
 }
+
+/// Most sources a station tracks: target, calibrator, secondary calibrator.
+const MAX_SOURCES: usize = 3;
 
 /// The geometric delay errors of one line of sight for one second, s.
 #[derive(Clone, Copy, Debug, Default)]
@@ -293,6 +308,9 @@ struct GeometricDelay {
 impl ArrayPlan {
     /// Plan what the stations share.
     pub fn new(cfg: &ArrayConfig) -> Result<Self, ArrayError> {
+        if !(2..=MAX_SOURCES).contains(&cfg.sources.len()) {
+            return Err(ArrayError::Sources(cfg.sources.len()));
+        }
         let epoch = ObservingEpoch::parse_utc(&cfg.start_utc)?;
         let geometric = GeometricErrors::draw(
             &cfg.geometric,
@@ -320,10 +338,17 @@ impl ArrayPlan {
             }
             None => None,
         };
+        let secondary_position = (cfg.sources.len() > 2).then(|| {
+            CalibratorPositionError::draw(
+                derive_seed(cfg.seed, component::SECONDARY_POSITION, &[]),
+                cfg.secondary_position_sigma_rad,
+            )
+        });
         Ok(ArrayPlan {
             cfg: cfg.clone(),
             epoch,
             geometric,
+            secondary_position,
             spectrum,
             iono_spectrum: match &cfg.ionosphere {
                 Some(p) => {
@@ -365,6 +390,14 @@ impl ArrayPlan {
                 "rad",
             ),
         ]
+        .into_iter()
+        .chain(self.secondary_position.iter().flat_map(|e| {
+            [
+                draw("secondary_position_error_east", e.east_rad, "rad"),
+                draw("secondary_position_error_north", e.north_rad, "rad"),
+            ]
+        }))
+        .collect()
     }
 
     /// The calibrator's a priori position error (east, north on the sky, rad): phase
@@ -402,18 +435,21 @@ impl ArrayPlan {
         if index >= n {
             return Err(ArrayError::NoSuchStation { index, n });
         }
-        let units = [
-            source_unit_vector(cfg.sources[0].0, cfg.sources[0].1),
-            source_unit_vector(cfg.sources[1].0, cfg.sources[1].1),
-        ];
+        let units: Vec<Vector3<f64>> = cfg
+            .sources
+            .iter()
+            .map(|&(ra, dec)| source_unit_vector(ra, dec))
+            .collect();
         // The correlator's a priori directions: the target's is its true one, the
-        // calibrator's is off by the drawn position error (table 4-1).
-        let apriori = [
-            units[0],
-            self.geometric
-                .calibrator
-                .apriori_direction(cfg.sources[1].0, cfg.sources[1].1),
-        ];
+        // calibrators' are off by their drawn position errors (table 4-1).
+        let mut apriori = units.clone();
+        apriori[1] = self
+            .geometric
+            .calibrator
+            .apriori_direction(cfg.sources[1].0, cfg.sources[1].1);
+        if let (Some(e), Some(&(ra, dec))) = (&self.secondary_position, cfg.sources.get(2)) {
+            apriori[2] = e.apriori_direction(ra, dec);
+        }
         let geo_err = |source: GeometricError| ArrayError::Geometric {
             code: self.station_code(index),
             source,
@@ -438,8 +474,8 @@ impl ArrayPlan {
                 let frame = self.geometric.true_frames().frame(ts)?;
                 let p = frame.to_gcrs(&site.itrf_m);
                 positions.push([p.x, p.y, p.z]);
-                let mut pair = [Sight::default(); 2];
-                let mut geo = [GeometricDelay::default(); 2];
+                let mut pair = [Sight::default(); MAX_SOURCES];
+                let mut geo = [GeometricDelay::default(); MAX_SOURCES];
                 for (k, u) in units.iter().enumerate() {
                     let d = self
                         .geometric
@@ -509,6 +545,7 @@ impl ArrayPlan {
             Ok(Station {
                 index: index as u16,
                 code: spec.code.clone(),
+                n_sources: units.len(),
                 constraints: Arc::from(Vec::new()),
                 geometric: geometric.into(),
                 kind: Kind::Ground {
@@ -553,9 +590,9 @@ impl ArrayPlan {
                 } else {
                     Flags::NONE
                 };
-                let mut pair = [Sight::default(); 2];
-                let mut flags = [Flags::NONE; 2];
-                let mut geo = [GeometricDelay::default(); 2];
+                let mut pair = [Sight::default(); MAX_SOURCES];
+                let mut flags = [Flags::NONE; MAX_SOURCES];
+                let mut geo = [GeometricDelay::default(); MAX_SOURCES];
                 let osculating = match &orbit {
                     Orbit::TwoBody(o) => *o,
                     Orbit::J2(o) => o.osculating_at(ts).map_err(|source| ArrayError::Orbit {
@@ -591,10 +628,13 @@ impl ArrayPlan {
                 code: spec.code.clone(),
                 constraints: constraints.into(),
                 geometric: geometric.into(),
+                n_sources: units.len(),
                 kind: Kind::Space {
+                    // The secondary calibrator is observed in the target's band.
                     sefd_jy: [
                         spec.sefd_jy,
                         spec.calibrator_sefd_jy.unwrap_or(spec.sefd_jy),
+                        spec.sefd_jy,
                     ],
                 },
                 schedule: cfg.schedule,
@@ -640,7 +680,7 @@ impl Station {
                 spec.zenith_opacity = zenith_opacity;
                 spec.calibrator_band = (calibrator_sefd_jy, calibrator_zenith_opacity);
             }
-            Kind::Space { sefd_jy: s } => *s = [sefd_jy, calibrator_sefd_jy],
+            Kind::Space { sefd_jy: s } => *s = [sefd_jy, calibrator_sefd_jy, sefd_jy],
         }
         self
     }
@@ -686,14 +726,18 @@ impl Station {
     pub fn sample(&self, t: u32) -> StationSample {
         let k = t as usize;
         let pair = &self.sights[k];
-        let mut los = [LineOfSight {
-            elevation_rad: 0.0,
-            azimuth_rad: 0.0,
-            sefd_jy: 0.0,
-            flags: Flags::NONE,
-            delay: DelayErrors::default(),
-        }; 2];
-        for role in SourceRole::BOTH {
+        let mut los = vec![
+            LineOfSight {
+                elevation_rad: 0.0,
+                azimuth_rad: 0.0,
+                sefd_jy: 0.0,
+                flags: Flags::NONE,
+                delay: DelayErrors::default(),
+            };
+            self.n_sources
+        ];
+        for role in &SourceRole::ALL[..self.n_sources] {
+            let role = *role;
             let s = pair[role.index()];
             let l = &mut los[role.index()];
             l.elevation_rad = s.elevation_rad;
@@ -714,7 +758,10 @@ impl Station {
                 } => {
                     let el = s.elevation_rad;
                     let (sefd_zenith_jy, zenith_opacity) = match role {
-                        SourceRole::Target => (spec.sefd_zenith_jy, spec.zenith_opacity),
+                        // The secondary calibrator is observed in the target's band.
+                        SourceRole::Target | SourceRole::Secondary => {
+                            (spec.sefd_zenith_jy, spec.zenith_opacity)
+                        }
                         SourceRole::Calibrator => spec.calibrator_band,
                     };
                     if el < spec.elevation_limit_rad || el <= 0.0 {
