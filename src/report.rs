@@ -316,7 +316,7 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
     let _ = writeln!(
         out,
         "  run time           {:.2} s",
-        r.timing.get("total_s").copied().unwrap_or(f64::NAN)
+        r.timing.values().sum::<f64>()
     );
     out
 }

@@ -12,7 +12,7 @@ use aris::replay::{FromStage, replay_file};
 use recordings::recording::{read_file, scan};
 use recordings::wire::encode;
 
-const FIXTURES: [&str; 2] = ["small-space", "small-ground"];
+const FIXTURES: [&str; 3] = ["small-space", "small-ground", "small-bigradient"];
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
