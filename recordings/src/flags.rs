@@ -30,9 +30,12 @@ impl Flags {
     /// Every tracking station in view lies outside the on-board link antenna's field of view
     /// (section 4.1.5, condition 3).
     pub const LINK_ANTENNA_BLOCKED: Flags = Flags(1 << 7);
+    /// The antenna is on the fringe finder of a fringe-finder block (section 4.3), not on the
+    /// phase-referencing pair.
+    pub const FRINGE_FINDER: Flags = Flags(1 << 8);
 
     /// Names of the individual reasons, in bit order, for reports and plots.
-    pub const NAMES: [(Flags, &'static str); 8] = [
+    pub const NAMES: [(Flags, &'static str); 9] = [
         (Flags::SLEWING, "slewing"),
         (Flags::BELOW_ELEVATION_LIMIT, "below elevation limit"),
         (Flags::EARTH_BLOCKS_SOURCE, "source hidden by the Earth"),
@@ -44,6 +47,7 @@ impl Flags {
             Flags::LINK_ANTENNA_BLOCKED,
             "tracking station outside the link antenna's field of view",
         ),
+        (Flags::FRINGE_FINDER, "on the fringe finder"),
     ];
 
     /// True when no reason is set.

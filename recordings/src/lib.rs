@@ -37,7 +37,7 @@ pub use messages::{
     StationSample,
 };
 pub use run_header::{RunHeader, SourceInfo, StaticDraw, StationInfo, StationKind};
-pub use schedule::SwitchingSchedule;
+pub use schedule::{FringeFinderBlocks, LargeAngleSlew, ScheduleTime, SwitchingSchedule};
 
 /// Complex visibility type used in every message (jansky).
 pub type Complex = num_complex::Complex64;

@@ -37,15 +37,23 @@ impl SourceRole {
 }
 
 /// What a station's antenna does during one second of the switching schedule. On the wire a
-/// `uint8`: 0 slewing, 1 on the target, 2 on the calibrator.
+/// `uint8`: 0 slewing, 1 on the target, 2 on the calibrator, 4 on the fringe finder (3 is
+/// reserved for the bigradient secondary calibrator).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(into = "u8", try_from = "u8")]
 pub enum Pointing {
     /// On source, recording the given source.
     OnSource(SourceRole),
-    /// Moving between the two sources; no data.
+    /// Moving between sources (the switching slews, and those to and from a fringe finder);
+    /// no data.
     Slewing,
+    /// On the fringe finder of a fringe-finder block (section 4.3): no data of the
+    /// phase-referencing pair (the fringe finder's own fringes are not simulated).
+    FringeFinder,
 }
+
+/// The wire value of [`Pointing::FringeFinder`] (3 is the bigradient secondary calibrator's).
+const FRINGE_FINDER_WIRE: u8 = 4;
 
 impl From<SourceRole> for u8 {
     fn from(r: SourceRole) -> u8 {
@@ -71,6 +79,7 @@ impl From<Pointing> for u8 {
         match p {
             Pointing::Slewing => 0,
             Pointing::OnSource(role) => 1 + u8::from(role),
+            Pointing::FringeFinder => FRINGE_FINDER_WIRE,
         }
     }
 }
@@ -81,8 +90,9 @@ impl TryFrom<u8> for Pointing {
         match v {
             0 => Ok(Pointing::Slewing),
             1 | 2 => Ok(Pointing::OnSource(SourceRole::try_from(v - 1)?)),
+            FRINGE_FINDER_WIRE => Ok(Pointing::FringeFinder),
             _ => Err(format!(
-                "pointing {v}: must be 0 (slewing), 1 (target) or 2 (calibrator)"
+                "pointing {v}: must be 0 (slewing), 1 (target), 2 (calibrator) or 4 (fringe finder)"
             )),
         }
     }
@@ -181,10 +191,12 @@ pub struct StationSample {
 }
 
 impl StationSample {
-    /// Flags for the data recorded this second: slewing, or the pointed source's own flags.
+    /// Flags for the data recorded this second: slewing, on the fringe finder, or the pointed
+    /// source's own flags.
     pub fn data_flags(&self) -> Flags {
         match self.pointing {
             Pointing::Slewing => Flags::SLEWING,
+            Pointing::FringeFinder => Flags::FRINGE_FINDER,
             Pointing::OnSource(role) => self.los[role.index()].flags,
         }
     }

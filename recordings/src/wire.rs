@@ -187,7 +187,7 @@ float64 phase_cal_rad\nfloat64 phase_adjust_rad\naris/Complex[] vis\n",
 impl StreamMessage for StationSample {
     const TYPE_NAME: &'static str = "aris/msg/StationSample";
     const DEFINITION: &'static str = "uint64 seq\nuint16 station\nuint32 t_s\n\
-uint8 pointing # 0 slewing, 1 target, 2 calibrator\nfloat64[3] position_gcrs_m\n\
+uint8 pointing # 0 slewing, 1 target, 2 calibrator, 4 fringe finder\nfloat64[3] position_gcrs_m\n\
 aris/LineOfSight[2] los # 0 target, 1 calibrator\n";
     const DEPENDENCIES: &'static [(&'static str, &'static str)] = &[LINE_OF_SIGHT, DELAY_ERRORS];
     fn seq(&self) -> u64 {
@@ -329,6 +329,13 @@ mod tests {
         let mut pointing = encode(&sample());
         pointing[20] = 9;
         assert!(decode::<StationSample>(&pointing).is_err());
+        // 3 is reserved (the bigradient secondary calibrator), 4 is the fringe finder.
+        pointing[20] = 3;
+        assert!(decode::<StationSample>(&pointing).is_err());
+        pointing[20] = 4;
+        let on_fringe_finder = decode::<StationSample>(&pointing).unwrap();
+        assert_eq!(on_fringe_finder.pointing, Pointing::FringeFinder);
+        assert_eq!(on_fringe_finder.data_flags(), Flags::FRINGE_FINDER);
     }
 
     #[test]
