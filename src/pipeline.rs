@@ -104,7 +104,7 @@ pub struct UvPoint {
 /// How a station's on-source seconds were used.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct StationUsage {
-    /// Seconds on source (not slewing).
+    /// Seconds on the target or the calibrator (not slewing, not on a fringe finder).
     pub on_source_s: u64,
     /// Of those, seconds with no flag.
     pub usable_s: u64,
@@ -129,9 +129,9 @@ pub struct OrbitPoint {
 
 impl StationUsage {
     pub(crate) fn count(&mut self, sample: &recordings::StationSample) {
-        if sample.pointing == recordings::Pointing::Slewing {
+        let recordings::Pointing::OnSource(_) = sample.pointing else {
             return;
-        }
+        };
         self.on_source_s += 1;
         let flags = sample.data_flags();
         if flags.is_good() {

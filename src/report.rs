@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use recordings::StationKind;
+use recordings::{ScheduleTime, StationKind, SwitchingSchedule};
 
 use crate::config::Settings;
 use crate::pipeline::RunResult;
@@ -79,11 +79,75 @@ pub struct ImageSummary {
     pub visibilities: usize,
 }
 
+/// The switching schedule over the observation, and the time cost of its fringe-finder
+/// blocks (section 4.3).
+#[derive(Serialize)]
+pub struct ScheduleSummary {
+    /// Switching cycle T_swt, s.
+    pub cycle_s: u32,
+    /// How the observation's seconds are spent.
+    #[serde(flatten)]
+    pub time: ScheduleTime,
+    /// Fraction of the observation on the target.
+    pub on_target_fraction: f64,
+    /// The fringe-finder blocks and what they cost, if the schedule has them.
+    pub fringe_finder: Option<FringeFinderCost>,
+}
+
+/// What the fringe-finder blocks of section 4.3 cost an observation of fixed length.
+#[derive(Serialize)]
+pub struct FringeFinderCost {
+    /// A block follows every this many switching cycles.
+    pub every_cycles: u32,
+    /// Each of the two large-angle slews, settling included, s.
+    pub slew_s: u32,
+    /// The fringe-finder scan, s.
+    pub scan_s: u32,
+    /// One block, B = 2 slews + scan, s.
+    pub block_s: u32,
+    /// Seconds on the target the same observation would have without the blocks.
+    pub target_s_without_blocks: u32,
+    /// Fraction of the observation on the target without the blocks.
+    pub on_target_fraction_without_blocks: f64,
+    /// Fraction of the observation spent in blocks.
+    pub blocks_fraction: f64,
+}
+
+/// The schedule's use of an observation of `duration_s`.
+pub fn schedule_summary(schedule: &SwitchingSchedule, duration_s: u32) -> ScheduleSummary {
+    let time = schedule.time(duration_s);
+    let fraction = |seconds: u32| f64::from(seconds) / f64::from(duration_s.max(1));
+    let fringe_finder = schedule.fringe_finder.map(|ff| {
+        let without = SwitchingSchedule {
+            fringe_finder: None,
+            ..*schedule
+        }
+        .time(duration_s);
+        FringeFinderCost {
+            every_cycles: ff.every_cycles,
+            slew_s: ff.slew_s,
+            scan_s: ff.scan_s,
+            block_s: ff.block_s(),
+            target_s_without_blocks: without.target_s,
+            on_target_fraction_without_blocks: fraction(without.target_s),
+            blocks_fraction: fraction(time.blocks_s),
+        }
+    });
+    ScheduleSummary {
+        cycle_s: schedule.cycle_s,
+        time,
+        on_target_fraction: fraction(time.target_s),
+        fringe_finder,
+    }
+}
+
 /// summary.json.
 #[derive(Serialize)]
 pub struct Summary<'a> {
     /// The run header: configuration, seed, stations, sources, per-pass draws.
     pub header: &'a recordings::RunHeader,
+    /// The schedule's use of the observation (fringe-finder blocks included).
+    pub schedule: ScheduleSummary,
     /// Per-station use of the on-source time (why data are missing).
     pub stations: Vec<StationSummary>,
     /// Per-baseline phases.
@@ -140,6 +204,7 @@ pub fn summary<'a>(s: &Settings, r: &'a RunResult) -> Summary<'a> {
         .collect();
     Summary {
         header: &r.header,
+        schedule: schedule_summary(&s.schedule, s.duration_s),
         stations,
         baselines,
         image: ImageSummary {
@@ -188,6 +253,25 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
             "  multi-frequency phase referencing: calibrator at {:.1} GHz, its connected phases scaled by nu_t / nu_c = {:.4}",
             s.calibrator_sky_frequency_hz() / 1e9,
             s.frequency_ratio()
+        );
+    }
+    if let Some(ff) = &sum.schedule.fringe_finder {
+        let t = &sum.schedule.time;
+        let _ = writeln!(
+            out,
+            "  fringe-finder blocks (section 4.3): {} s (two {}-s slews and a {}-s scan) after every {} cycles",
+            ff.block_s, ff.slew_s, ff.scan_s, ff.every_cycles
+        );
+        let _ = writeln!(
+            out,
+            "  {} blocks take {} s ({:.1} % of the observation): on target {:.1} % ({} s), without blocks {:.1} % ({} s)",
+            t.blocks,
+            t.blocks_s,
+            100.0 * ff.blocks_fraction,
+            100.0 * sum.schedule.on_target_fraction,
+            t.target_s,
+            100.0 * ff.on_target_fraction_without_blocks,
+            ff.target_s_without_blocks
         );
     }
     let _ = writeln!(

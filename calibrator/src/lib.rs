@@ -15,8 +15,10 @@
 //!
 //! with `Phi_adj` in {-2 pi, 0, +2 pi} chosen so that `|Phi_{n+1} - Phi_n + Phi_adj| <= pi`,
 //! and the target fringe is compensated as `F' = F exp(-j Phi_cal(t))` (eq 4-6). In a full
-//! schedule `t_{n+1} - t_n` is the switching cycle T_swt of the paper; the actual centres are
-//! used so that a scan with flagged seconds is interpolated from where its data really are.
+//! schedule `t_{n+1} - t_n` is the switching cycle T_swt of the paper, and T_swt + B across a
+//! fringe-finder block of B seconds (section 4.3; the schedule's scans account for the
+//! blocks); the actual centres are used so that a scan with flagged seconds is interpolated
+//! from where its data really are.
 //! A target scan lacking a calibrator scan on either side is passed on flagged
 //! [`recordings::Flags::NO_CALIBRATION`], uncompensated: eq 4-5 has nothing to interpolate.
 //!

@@ -168,3 +168,46 @@ fn stream_contract_violations_are_errors() {
         Err(calibrator::CalibratorError::OffSchedule { .. })
     ));
 }
+
+#[test]
+fn fringe_finder_blocks_are_bridged_by_the_longer_interpolation() {
+    // Section 4.3's fringe-finder blocks: 60-s cycles, a 110-s block (25-s slews, 60-s scan)
+    // after every third cycle. With a quadratic phase c t^2 the line of eq 4-5 through the
+    // scan averages leaves c (t - t_n)(t - t_{n+1}) - c v on the target, v = (20^2 - 1) / 12
+    // the variance of a 20-s scan's seconds: ~c 30 x 30 inside a group of cycles, but
+    // ~c 30 x 140 on the target scan before a block, bridged by the scan after the block.
+    let s = SwitchingSchedule::new(60, 20, 20)
+        .unwrap()
+        .with_fringe_finder(recordings::FringeFinderBlocks::new(3, 25, 60).unwrap());
+    let c = 1e-6;
+    let v = (20.0f64 * 20.0 - 1.0) / 12.0;
+    let out = run(s, 1470, |t| c * t * t, None);
+    let (mut before_block, mut inside) = (0.0f64, 0.0f64);
+    let mut calibrated = 0;
+    for f in out.iter().filter(|f| f.flags.is_good()) {
+        let n = s.cycle_of(f.t_s);
+        let t = f64::from(f.t_s);
+        // Scan centres by hand: cycle n starts at 60 n + 110 floor(n / 3).
+        let centre = |n: u32| f64::from(60 * n + 110 * (n / 3)) + 9.5;
+        let expected = c * (t - centre(n)) * (t - centre(n + 1)) - c * v;
+        assert!(
+            (residual(f) - expected).abs() < 2e-5,
+            "t = {t}: residual {} expected {expected}",
+            residual(f)
+        );
+        if n % 3 == 2 {
+            before_block = before_block.max(residual(f).abs());
+        } else {
+            inside = inside.max(residual(f).abs());
+        }
+        calibrated += 1;
+    }
+    // Cycle 14 starts at 840 + 440 = 1280; the fifth block follows it, [1340, 1450), and the
+    // calibrator scan of cycle 15, [1450, 1470), ends the run: target scans 0..=14 are all
+    // bracketed, 15 x 20 seconds, none lost to the blocks.
+    assert_eq!(calibrated, 15 * 20);
+    assert!(
+        before_block > 3.0 * inside,
+        "before a block {before_block} rad, inside a group {inside} rad"
+    );
+}

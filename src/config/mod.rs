@@ -400,6 +400,74 @@ mod tests {
     }
 
     #[test]
+    fn fringe_finder_blocks_are_off_by_default_and_checked() {
+        let (s, _) = load(&Sources::default()).unwrap();
+        assert_eq!(s.schedule.fringe_finder, None);
+        // Every 30 cycles; 10 deg at 0.1 deg/s + 5 s = 105 s each way; B = 2 x 105 + 60.
+        let (s, _) = load_text("[schedule]\nfringe_finder_every = 30\n", "t.toml").unwrap();
+        let ff = s.schedule.fringe_finder.expect("blocks");
+        assert_eq!((ff.every_cycles, ff.slew_s, ff.scan_s), (30, 105, 60));
+        assert_eq!(ff.block_s(), 270);
+        // A VLBA-only array: 20 deg at 30 deg/min (40 s) + 2 s.
+        let (s, _) = load_text(
+            "[schedule]\nfringe_finder_every = 10\nfringe_finder_separation = \"20 deg\"\n\
+             fringe_finder_slew_rate = \"30 deg/min\"\nfringe_finder_settle = \"2 s\"\n",
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(s.schedule.fringe_finder.map(|f| f.slew_s), Some(42));
+        let bad = |text: &str, key: &str, what: &str| {
+            let e = load_text(text, "t.toml").unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains(what), "{text}: {e}");
+        };
+        bad(
+            "[schedule]\nfringe_finder_every = 5\nfringe_finder_scan = \"0 s\"\n",
+            "schedule.fringe_finder_scan",
+            "at least 1 s",
+        );
+        bad(
+            "[schedule]\nfringe_finder_every = -1\n",
+            "schedule.fringe_finder_every",
+            "number of switching cycles",
+        );
+        bad(
+            "[schedule]\nfringe_finder_slew_rate = \"0 deg/s\"\n",
+            "schedule.fringe_finder_slew_rate",
+            "must be positive",
+        );
+        bad(
+            "[schedule]\nfringe_finder_slew_rate = \"1 m/s\"\n",
+            "schedule.fringe_finder_slew_rate",
+            "an angular rate",
+        );
+        bad(
+            "[schedule]\nfringe_finder_separation = \"0 deg\"\n",
+            "schedule.fringe_finder_separation",
+            "more than 0",
+        );
+        bad(
+            "[schedule]\nfringe_finder_settle = \"-1 s\"\n",
+            "schedule.fringe_finder_settle",
+            "not be negative",
+        );
+        bad(
+            "[schedule]\nfringe_finder_scan = \"1.5 s\"\n",
+            "schedule.fringe_finder_scan",
+            "whole number",
+        );
+        bad(
+            "[schedule]\nfringe_finder_slew_rate = \"1e-6 deg/s\"\n",
+            "schedule.fringe_finder_slew_rate",
+            "longer than a day",
+        );
+        bad(
+            "[observation]\nduration = \"1 h\"\n[schedule]\nfringe_finder_every = 60\n",
+            "schedule.fringe_finder_every",
+            "end of the 3600-s observation",
+        );
+    }
+
+    #[test]
     fn multi_frequency_keys_are_optional_and_checked() {
         let (s, text) = load(&Sources::default()).unwrap();
         assert!(!s.multi_frequency());

@@ -19,6 +19,8 @@ pub enum Dimension {
     Speed,
     /// Jansky.
     FluxDensity,
+    /// Radians per second (slew rates).
+    AngularRate,
 }
 
 impl Dimension {
@@ -45,6 +47,12 @@ impl Dimension {
             Dimension::Length => &[("m", 1.0), ("km", 1e3), ("cm", 1e-2), ("mm", 1e-3)],
             Dimension::Speed => &[("m/s", 1.0), ("km/s", 1e3)],
             Dimension::FluxDensity => &[("Jy", 1.0), ("mJy", 1e-3), ("uJy", 1e-6)],
+            Dimension::AngularRate => &[
+                ("deg/s", DEG),
+                ("deg/min", DEG / 60.0),
+                ("rad/s", 1.0),
+                ("arcmin/s", DEG / 60.0),
+            ],
         }
     }
 
@@ -56,6 +64,7 @@ impl Dimension {
             Dimension::Length => "a length",
             Dimension::Speed => "a speed",
             Dimension::FluxDensity => "a flux density",
+            Dimension::AngularRate => "an angular rate",
         }
     }
 }
@@ -182,6 +191,10 @@ mod tests {
                 < 1e-20
         );
         assert_eq!(parse("10m/s", Dimension::Speed).unwrap(), 10.0);
+        assert!(
+            (parse("30 deg/min", Dimension::AngularRate).unwrap() - 0.5f64.to_radians()).abs()
+                < 1e-15
+        );
         assert_eq!(parse("1.5e-2 Jy", Dimension::FluxDensity).unwrap(), 0.015);
         assert_eq!(
             parse("-90 deg", Dimension::Angle).unwrap(),

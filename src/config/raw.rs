@@ -88,6 +88,11 @@ pub struct RawSchedule {
     pub cycle: String,
     pub calibrator_scan: String,
     pub target_scan: String,
+    pub fringe_finder_every: i64,
+    pub fringe_finder_scan: String,
+    pub fringe_finder_separation: String,
+    pub fringe_finder_slew_rate: String,
+    pub fringe_finder_settle: String,
 }
 
 /// `[ground]`.

@@ -303,6 +303,121 @@ impl Resolver {
     }
 }
 
+/// The fringe-finder blocks of `[schedule]` (section 4.3), or `None` when
+/// `fringe_finder_every` is 0. Every key is checked even then, so that a wrong value never
+/// waits for the day it is switched on.
+fn fringe_finder_blocks(
+    r: &mut Resolver,
+    sc: &super::raw::RawSchedule,
+    cycle_s: u32,
+    duration_s: u32,
+) -> Option<recordings::FringeFinderBlocks> {
+    let every = match u32::try_from(sc.fringe_finder_every) {
+        Ok(e) => e,
+        Err(_) => {
+            r.fail(
+                "schedule.fringe_finder_every",
+                format!(
+                    "{}: must be a number of switching cycles, 0 (no fringe-finder blocks) or more",
+                    sc.fringe_finder_every
+                ),
+            );
+            0
+        }
+    };
+    let scan = r.ranged(
+        "schedule.fringe_finder_scan",
+        &sc.fringe_finder_scan,
+        Dimension::Time,
+        |v| v >= 0.0,
+        "must not be negative",
+    );
+    if scan.is_finite() && (scan - scan.round()).abs() > 1e-9 {
+        r.fail(
+            "schedule.fringe_finder_scan",
+            format!(
+                "\"{}\" must be a whole number of seconds (the simulation samples every second)",
+                sc.fringe_finder_scan
+            ),
+        );
+    }
+    let separation_rad = r.ranged(
+        "schedule.fringe_finder_separation",
+        &sc.fringe_finder_separation,
+        Dimension::Angle,
+        |v| v > 0.0 && v <= PI,
+        "must be more than 0 and at most 180 deg",
+    );
+    let rate_rad_s = r.ranged(
+        "schedule.fringe_finder_slew_rate",
+        &sc.fringe_finder_slew_rate,
+        Dimension::AngularRate,
+        |v| v > 0.0,
+        "must be positive",
+    );
+    let settle_s = r.ranged(
+        "schedule.fringe_finder_settle",
+        &sc.fringe_finder_settle,
+        Dimension::Time,
+        |v| v >= 0.0,
+        "must not be negative",
+    );
+    let slew = recordings::LargeAngleSlew {
+        rate_rad_s,
+        settle_s,
+    };
+    // Each input out of range is reported above by its own key; what is left for the slew
+    // model to refuse is a slew longer than a day.
+    let inputs_valid = separation_rad > 0.0
+        && separation_rad <= PI
+        && rate_rad_s.is_finite()
+        && rate_rad_s > 0.0
+        && settle_s.is_finite()
+        && settle_s >= 0.0;
+    let slew_s = match inputs_valid.then(|| slew.time_s(separation_rad)) {
+        Some(Ok(t)) => Some(t),
+        Some(Err(e)) => {
+            r.fail("schedule.fringe_finder_slew_rate", e);
+            None
+        }
+        None => None,
+    };
+    if every == 0 {
+        return None;
+    }
+    if scan.is_finite() && scan.round() < 1.0 {
+        r.fail(
+            "schedule.fringe_finder_scan",
+            format!(
+                "\"{}\": a fringe-finder block (fringe_finder_every = {every}) needs a scan of at least 1 s",
+                sc.fringe_finder_scan
+            ),
+        );
+        return None;
+    }
+    if !scan.is_finite() || scan > f64::from(u32::MAX) {
+        return None;
+    }
+    let blocks = match recordings::FringeFinderBlocks::new(every, slew_s?, scan.round() as u32) {
+        Ok(b) => b,
+        Err(e) => {
+            r.fail("schedule.fringe_finder_every", e);
+            return None;
+        }
+    };
+    let first_block_s = u64::from(every) * u64::from(cycle_s);
+    if first_block_s >= u64::from(duration_s) {
+        r.fail(
+            "schedule.fringe_finder_every",
+            format!(
+                "the first fringe-finder block would begin after {every} cycles ({first_block_s} s), at or after the end of the {duration_s}-s observation"
+            ),
+        );
+        return None;
+    }
+    Some(blocks)
+}
+
 /// The data-link constraint of one orbiting antenna (section 4.1.5, conditions 2 and 3).
 fn space_link(
     r: &mut Resolver,
@@ -702,6 +817,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
                 calibrator_scan_s: 1,
                 target_scan_s: 1,
                 slew_s: 0,
+                fringe_finder: None,
             }
         }
     };
@@ -711,6 +827,10 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             format!("the {cycle}-s cycle is longer than the {duration_s}-s observation"),
         );
     }
+    let schedule = match fringe_finder_blocks(&mut r, sc, cycle, duration_s) {
+        Some(blocks) => schedule.with_fringe_finder(blocks),
+        None => schedule,
+    };
 
     // [ground]
     let g = &raw.ground;
