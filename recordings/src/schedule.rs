@@ -59,7 +59,11 @@ impl FringeFinderBlocks {
         if scan_s == 0 {
             return Err("the fringe-finder scan must last at least 1 s".into());
         }
-        if slew_s.checked_mul(2).and_then(|s| s.checked_add(scan_s)).is_none() {
+        if slew_s
+            .checked_mul(2)
+            .and_then(|s| s.checked_add(scan_s))
+            .is_none()
+        {
             return Err(format!(
                 "a fringe-finder block of two {slew_s}-s slews and a {scan_s}-s scan is too long"
             ));
@@ -320,7 +324,15 @@ mod tests {
         let s = with_blocks();
         assert_eq!(s.fringe_finder.map(|f| f.block_s()), Some(110));
         // S(n) = 60 n + 110 floor(n / 3), by hand.
-        for (n, start) in [(0, 0), (1, 60), (2, 120), (3, 290), (5, 410), (6, 580), (7, 640)] {
+        for (n, start) in [
+            (0, 0),
+            (1, 60),
+            (2, 120),
+            (3, 290),
+            (5, 410),
+            (6, 580),
+            (7, 640),
+        ] {
             assert_eq!(s.cycle_start_s(n), start, "cycle {n}");
             assert_eq!(s.calibrator_scan(n), start..start + 20, "cycle {n}");
             assert_eq!(s.target_scan(n), start + 30..start + 50, "cycle {n}");
@@ -430,14 +442,30 @@ mod tests {
             rate_rad_s: 1e-6 * deg,
             settle_s: 0.0,
         };
-        assert!(slow.time_s(90.0 * deg).unwrap_err().contains("longer than a day"));
+        assert!(
+            slow.time_s(90.0 * deg)
+                .unwrap_err()
+                .contains("longer than a day")
+        );
     }
 
     #[test]
     fn impossible_blocks_are_rejected() {
-        assert!(FringeFinderBlocks::new(0, 10, 10).unwrap_err().contains("period"));
-        assert!(FringeFinderBlocks::new(5, 10, 0).unwrap_err().contains("scan"));
-        assert!(FringeFinderBlocks::new(5, u32::MAX / 2, 10).unwrap_err().contains("too long"));
+        assert!(
+            FringeFinderBlocks::new(0, 10, 10)
+                .unwrap_err()
+                .contains("period")
+        );
+        assert!(
+            FringeFinderBlocks::new(5, 10, 0)
+                .unwrap_err()
+                .contains("scan")
+        );
+        assert!(
+            FringeFinderBlocks::new(5, u32::MAX / 2, 10)
+                .unwrap_err()
+                .contains("too long")
+        );
     }
 
     #[test]
