@@ -7,11 +7,12 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 cd "$here/../.."
 cargo build --release --quiet
+aris="${CARGO_TARGET_DIR:-target}/release/aris"
 scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
 for config in "$here"/*.toml; do
     name="$(basename "$config" .toml)"
-    ./target/release/aris run --config "$config" --record --quiet --out "$scratch/$name" >/dev/null
+    "$aris" run --config "$config" --record --quiet --out "$scratch/$name" >/dev/null
     cp "$scratch/$name/run.mcap" "$here/$name.mcap"
     echo "$name.mcap: $(stat -c %s "$here/$name.mcap") bytes"
 done
