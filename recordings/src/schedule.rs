@@ -206,19 +206,24 @@ impl SwitchingSchedule {
     /// Where second `t` falls within a group of E cycles and the block after them: (group,
     /// offset from the group's start). Without blocks, a group is one cycle.
     fn group(&self, t_s: u32) -> (u32, u32) {
+        // In u64: a period past u32::MAX seconds (a block never reached) must not overflow.
         let period = match self.fringe_finder {
-            Some(ff) => ff.every_cycles * self.cycle_s + ff.block_s(),
-            None => self.cycle_s,
+            Some(ff) => {
+                u64::from(ff.every_cycles) * u64::from(self.cycle_s) + u64::from(ff.block_s())
+            }
+            None => u64::from(self.cycle_s),
         };
-        (t_s / period, t_s % period)
+        let t = u64::from(t_s);
+        // Both at most t_s, so they fit in u32.
+        ((t / period) as u32, (t % period) as u32)
     }
 
     /// If second `t` is in a fringe-finder block: the seconds since the block began.
     pub fn fringe_finder_offset_s(&self, t_s: u32) -> Option<u32> {
         let ff = self.fringe_finder?;
         let (_, o) = self.group(t_s);
-        let cycles = ff.every_cycles * self.cycle_s;
-        (o >= cycles).then(|| o - cycles)
+        let cycles = u64::from(ff.every_cycles) * u64::from(self.cycle_s);
+        (u64::from(o) >= cycles).then(|| (u64::from(o) - cycles) as u32)
     }
 
     /// The cycle that second `t` belongs to; a block's seconds belong to the cycle before it.
@@ -312,6 +317,11 @@ mod tests {
         assert_eq!(s.calibrator_scan(3), 180..200);
     }
 
+    /// The pointing of the paper's 60-s cycle without blocks.
+    fn plain_pointing(t: u32) -> Pointing {
+        SwitchingSchedule::new(60, 20, 20).unwrap().pointing(t)
+    }
+
     /// A 60-s cycle with a block every 3 cycles: 25-s slews and a 60-s scan, B = 110 s.
     fn with_blocks() -> SwitchingSchedule {
         SwitchingSchedule::new(60, 20, 20)
@@ -342,6 +352,12 @@ mod tests {
         // The first block, [180, 290), belongs to cycle 2.
         assert_eq!(s.cycle_of(180), 2);
         assert_eq!(s.cycle_of(289), 2);
+        // A period longer than any observation: no block is ever reached, nothing overflows.
+        let never = SwitchingSchedule::new(60, 20, 20)
+            .unwrap()
+            .with_fringe_finder(FringeFinderBlocks::new(u32::MAX / 2, 25, 60).unwrap());
+        assert_eq!(never.pointing(u32::MAX - 5), plain_pointing(u32::MAX - 5));
+        assert_eq!(never.cycle_of(u32::MAX), u32::MAX / 60);
         // Without blocks the schedule is the old one.
         let plain = SwitchingSchedule::new(60, 20, 20).unwrap();
         assert_eq!(plain.cycle_start_s(7), 420);
