@@ -189,7 +189,7 @@ aris/Complex[] vis\n",
 impl StreamMessage for StationSample {
     const TYPE_NAME: &'static str = "aris/msg/StationSample";
     const DEFINITION: &'static str = "uint64 seq\nuint16 station\nuint32 t_s\n\
-uint8 pointing # 0 slewing, 1 target, 2 calibrator, 3 secondary calibrator\n\
+uint8 pointing # 0 slewing, 1 target, 2 calibrator, 3 secondary calibrator, 4 fringe finder\n\
 float64[3] position_gcrs_m\n\
 aris/LineOfSight[] los # 0 target, 1 calibrator, 2 secondary calibrator (bigradient runs)\n";
     const DEPENDENCIES: &'static [(&'static str, &'static str)] = &[LINE_OF_SIGHT, DELAY_ERRORS];
@@ -334,6 +334,21 @@ mod tests {
         let mut pointing = encode(&sample());
         pointing[20] = 9;
         assert!(decode::<StationSample>(&pointing).is_err());
+        // 3 is the bigradient secondary calibrator, 4 the fringe finder, 5 nothing.
+        pointing[20] = 3;
+        let on_secondary = decode::<StationSample>(&pointing).unwrap();
+        assert_eq!(
+            on_secondary.pointing,
+            Pointing::OnSource(SourceRole::Secondary)
+        );
+        // The sample has no line of sight to a secondary calibrator: flagged, no panic.
+        assert_eq!(on_secondary.data_flags(), Flags::STATION_FLAGGED);
+        pointing[20] = 5;
+        assert!(decode::<StationSample>(&pointing).is_err());
+        pointing[20] = 4;
+        let on_fringe_finder = decode::<StationSample>(&pointing).unwrap();
+        assert_eq!(on_fringe_finder.pointing, Pointing::FringeFinder);
+        assert_eq!(on_fringe_finder.data_flags(), Flags::FRINGE_FINDER);
     }
 
     #[test]
