@@ -50,8 +50,16 @@ pub const RECORDING: &str = "run.mcap";
 const BUFFER: usize = 64;
 /// Largest subscriber count of any stream (a station's: correlator, imager, recorder).
 const MAX_SUBSCRIBERS: usize = 4;
-/// Bytes of the frame header before each message.
+/// Bytes of the frame header before each message: seq u64, t_s u32, kind u32 (LE).
 const FRAME: usize = 16;
+/// Frame kinds: a whole message (or its last fragment), the end of the stream, a fragment
+/// with more to come. A message larger than the publisher's sample size travels in
+/// fragments, so that no publisher ever grows its shared memory: a subscriber does not follow
+/// a publisher's reallocation (a live run hung on the first calibrated batch over 64 KiB,
+/// which a bigradient run's release of held target fringes makes).
+const KIND_MESSAGE: u64 = 0;
+const KIND_END: u64 = 1;
+const KIND_FRAGMENT: u64 = 2;
 /// How long a publisher waits for a full subscriber before calling it hung.
 const SEND_TIMEOUT: Duration = Duration::from_secs(120);
 
@@ -224,7 +232,7 @@ impl Ipc {
         let service = self.service(stream)?;
         let publisher = service
             .publisher_builder()
-            .initial_max_slice_len(max_bytes)
+            .initial_max_slice_len(max_bytes + FRAME)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
             .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
@@ -245,6 +253,7 @@ impl Ipc {
         Ok(Outbox {
             publisher,
             stream,
+            max_fragment: max_bytes,
             _service: service,
         })
     }
@@ -264,6 +273,7 @@ impl Ipc {
             stream,
             next_seq: 0,
             ended: false,
+            partial: Vec::new(),
             _service: service,
         })
     }
@@ -273,15 +283,37 @@ impl Ipc {
 struct Outbox {
     publisher: Publisher<ipc::Service, [u8], ()>,
     stream: Stream,
+    /// Largest message body per sample; longer ones are sent in fragments.
+    max_fragment: usize,
     _service: Service,
 }
 
 impl Outbox {
+    /// Send `body` as one frame, or as fragments of at most `max_fragment` bytes.
     fn frame(&self, seq: u64, t_s: u32, end: bool, body: &[u8]) -> Result<()> {
+        if end {
+            return self.sample(seq, t_s, KIND_END, &[]);
+        }
+        let mut chunks = body.chunks(self.max_fragment.max(1)).peekable();
+        if chunks.peek().is_none() {
+            return self.sample(seq, t_s, KIND_MESSAGE, &[]);
+        }
+        while let Some(chunk) = chunks.next() {
+            let kind = if chunks.peek().is_some() {
+                KIND_FRAGMENT
+            } else {
+                KIND_MESSAGE
+            };
+            self.sample(seq, t_s, kind, chunk)?;
+        }
+        Ok(())
+    }
+
+    fn sample(&self, seq: u64, t_s: u32, kind: u64, body: &[u8]) -> Result<()> {
         let mut bytes = Vec::with_capacity(FRAME + body.len());
         bytes.extend_from_slice(&seq.to_le_bytes());
         bytes.extend_from_slice(&t_s.to_le_bytes());
-        bytes.extend_from_slice(&u32::from(end).to_le_bytes());
+        bytes.extend_from_slice(&(kind as u32).to_le_bytes());
         bytes.extend_from_slice(body);
         let sample = self
             .publisher
@@ -324,6 +356,8 @@ struct Inbox {
     stream: Stream,
     next_seq: u64,
     ended: bool,
+    /// The fragments of a message received so far.
+    partial: Vec<u8>,
     _service: Service,
 }
 
@@ -333,45 +367,54 @@ impl Inbox {
         if self.ended {
             return Ok(None);
         }
-        let Some(sample) = self
-            .subscriber
-            .receive()
-            .map_err(|e| anyhow!("{:?}: receiving: {e:?}", self.stream))?
-        else {
-            return Ok(None);
-        };
-        let p = sample.payload();
-        if p.len() < FRAME {
-            bail!(
-                "{:?}: a sample of {} bytes has no frame header",
-                self.stream,
-                p.len()
-            );
+        // The fragments of a message are sent back to back: take them all.
+        loop {
+            let Some(sample) = self
+                .subscriber
+                .receive()
+                .map_err(|e| anyhow!("{:?}: receiving: {e:?}", self.stream))?
+            else {
+                return Ok(None);
+            };
+            let p = sample.payload();
+            if p.len() < FRAME {
+                bail!(
+                    "{:?}: a sample of {} bytes has no frame header",
+                    self.stream,
+                    p.len()
+                );
+            }
+            let word = |a: usize, b: usize| {
+                p[a..b]
+                    .iter()
+                    .rev()
+                    .fold(0u64, |v, &x| (v << 8) | u64::from(x))
+            };
+            let (seq, t_s, kind) = (word(0, 8), word(8, 12) as u32, word(12, 16));
+            match kind {
+                KIND_END => {
+                    self.ended = true;
+                    return Ok(None);
+                }
+                KIND_FRAGMENT => {
+                    self.partial.extend_from_slice(&p[FRAME..]);
+                    continue;
+                }
+                KIND_MESSAGE => {}
+                other => bail!("{:?}: a frame of unknown kind {other}", self.stream),
+            }
+            if seq != self.next_seq {
+                bail!(
+                    "{:?}: sequence gap: expected {} got {seq}",
+                    self.stream,
+                    self.next_seq
+                );
+            }
+            self.next_seq += 1;
+            let mut bytes = std::mem::take(&mut self.partial);
+            bytes.extend_from_slice(&p[FRAME..]);
+            return Ok(Some(Frame { seq, t_s, bytes }));
         }
-        let word = |a: usize, b: usize| {
-            p[a..b]
-                .iter()
-                .rev()
-                .fold(0u64, |v, &x| (v << 8) | u64::from(x))
-        };
-        let (seq, t_s, end) = (word(0, 8), word(8, 12) as u32, word(12, 16) != 0);
-        if end {
-            self.ended = true;
-            return Ok(None);
-        }
-        if seq != self.next_seq {
-            bail!(
-                "{:?}: sequence gap: expected {} got {seq}",
-                self.stream,
-                self.next_seq
-            );
-        }
-        self.next_seq += 1;
-        Ok(Some(Frame {
-            seq,
-            t_s,
-            bytes: p[FRAME..].to_vec(),
-        }))
     }
 
     /// Wait for the next message; `None` at the end of the stream.

@@ -195,6 +195,41 @@ fn a_slow_consumer_receives_every_sample() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+#[test]
+fn messages_larger_than_a_sample_travel_in_fragments() {
+    // The bigradient fixture's calibrator releases held target fringes in batches of up to
+    // 82 kB, more than the 64-KiB samples of the calibrated stream: such a batch used to hang
+    // the imager. Live, every message must equal the fixture's (the one-process recording of
+    // the same configuration) byte for byte.
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("fragments");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings");
+    let before = ipc_files();
+    let live = dir.join("live");
+    let st = aris(
+        &["--live"],
+        &root.join("small-bigradient.toml"),
+        &live,
+        &[("ARIS_STAGE_TIMEOUT_S", "30")],
+    );
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert_clean(&dir, &before);
+    let (a, _) = streams(&root.join("small-bigradient.mcap"));
+    let (b, complete) = streams(&live.join("run.mcap"));
+    assert!(complete);
+    let largest = b["/calibrator/calibrated"].iter().map(Vec::len).max();
+    assert!(largest > Some(64 * 1024), "largest batch {largest:?} bytes");
+    assert!(
+        a == b,
+        "a live message differs from the one-process recording"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A failed live run: non-zero exit, a message naming `stage`, the recording so far kept
 /// and readable, nothing left behind.
 fn assert_failed(dir: &Path, out: &Path, st: &Output, stage: &str, before: &[String]) {
