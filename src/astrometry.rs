@@ -41,6 +41,21 @@ fn rotate(v: [f64; 3], e: [f64; 3], angle: f64) -> [f64; 3] {
     )
 }
 
+/// [`target_image_shift_rad`] for a calibrator whose a priori position is off by
+/// `error_rad` (east, north on the sky, rad) from its true one.
+pub fn image_shift_for_error_rad(
+    target: (f64, f64),
+    calibrator: (f64, f64),
+    error_rad: (f64, f64),
+) -> (f64, f64) {
+    let apriori = stations::geometric_errors::CalibratorPositionError {
+        east_rad: error_rad.0,
+        north_rad: error_rad.1,
+    }
+    .apriori_ra_dec(calibrator.0, calibrator.1);
+    target_image_shift_rad(target, calibrator, apriori)
+}
+
 /// The (east, north) offset, rad, of the target's phase-referenced image from its true
 /// position (target and calibrator true positions and the calibrator's a priori one, rad).
 pub fn target_image_shift_rad(

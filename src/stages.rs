@@ -171,14 +171,10 @@ impl CalibratorStage {
         let calibrator = match &s.bigradient {
             Some(b) => {
                 let e = crate::pipeline::calibrator_error_from_header(header)?;
-                let apparent = crate::astrometry::target_image_shift_rad(
+                let apparent = crate::astrometry::image_shift_for_error_rad(
                     (b.secondary.ra_rad, b.secondary.dec_rad),
                     (s.calibrator.ra_rad, s.calibrator.dec_rad),
-                    stations::geometric_errors::CalibratorPositionError {
-                        east_rad: e.0,
-                        north_rad: e.1,
-                    }
-                    .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
+                    e,
                 );
                 calibrator.with_bigradient(calibrator::bigradient::BigradientConfig {
                     solution_interval_s: b.solution_interval_s,
@@ -578,14 +574,10 @@ impl Taps {
             }
             _ => None,
         };
-        let calibrator_shift_rad = crate::astrometry::target_image_shift_rad(
+        let calibrator_shift_rad = crate::astrometry::image_shift_for_error_rad(
             (s.target.ra_rad, s.target.dec_rad),
             (s.calibrator.ra_rad, s.calibrator.dec_rad),
-            stations::geometric_errors::CalibratorPositionError {
-                east_rad: calibrator_error_rad.0,
-                north_rad: calibrator_error_rad.1,
-            }
-            .apriori_ra_dec(s.calibrator.ra_rad, s.calibrator.dec_rad),
+            calibrator_error_rad,
         );
         // Bigradient referencing ties the target's long-term phase to the secondary
         // calibrator where referencing to the calibrator shows it: the calibrator's a priori
@@ -594,14 +586,10 @@ impl Taps {
         let expected_shift_rad = match &s.bigradient {
             Some(b) => {
                 let e = crate::pipeline::secondary_error_from_header(&header)?;
-                let secondary_shift = crate::astrometry::target_image_shift_rad(
+                let secondary_shift = crate::astrometry::image_shift_for_error_rad(
                     (s.target.ra_rad, s.target.dec_rad),
                     (b.secondary.ra_rad, b.secondary.dec_rad),
-                    stations::geometric_errors::CalibratorPositionError {
-                        east_rad: e.0,
-                        north_rad: e.1,
-                    }
-                    .apriori_ra_dec(b.secondary.ra_rad, b.secondary.dec_rad),
+                    e,
                 );
                 (
                     calibrator_shift_rad.0 + secondary_shift.0,
