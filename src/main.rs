@@ -3,7 +3,7 @@
 //! A thin binary over the stage libraries (`stations`, `correlator`, `calibrator`,
 //! `imager`) and the stream contract (`recordings`); see `README.md`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -996,19 +996,82 @@ fn sweep_command(a: SweepArgs) -> ExitCode {
         }
         return ExitCode::SUCCESS;
     }
+    let launch = sweep::launch::detect();
+    #[cfg(feature = "mpi")]
+    if launch.is_some() {
+        return sweep_mpi(&a);
+    }
+    #[cfg(not(feature = "mpi"))]
+    if let Some(l) = launch.filter(sweep::launch::Launch::is_parallel) {
+        eprintln!(
+            "aris: started as one of several MPI ranks ({}), but this aris was built without MPI, so every rank would run the whole sweep into the same folder. Build it with MPI (needs an MPI library such as Open MPI and libclang): cargo build --release --features mpi, then mpirun -n N target/release/aris sweep ...",
+            l.seen
+        );
+        return ExitCode::from(EXIT_INPUT);
+    }
+    let (grid, dir) = match open_sweep(&a) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let result = sweep::run_folder(&dir, &grid, &sweep_options(&a));
+    report_sweep(result, &dir)
+}
+
+/// A sweep under an MPI launcher: rank 0 opens the folder and leads, the others follow.
+#[cfg(feature = "mpi")]
+fn sweep_mpi(a: &SweepArgs) -> ExitCode {
+    use aris::sweep::{self, mpi::Ranks};
+    let ranks = match Ranks::init() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("aris: starting MPI: {e:#}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if ranks.rank() != 0 {
+        return match sweep::mpi::follow(&ranks, a.threads) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("aris (rank {}): {e:#}", ranks.rank());
+                ranks.abort(1)
+            }
+        };
+    }
+    let (grid, dir) = match open_sweep(a) {
+        Ok(x) => x,
+        Err(code) => {
+            ranks.dismiss();
+            return code;
+        }
+    };
+    let (records, stats) = match sweep::mpi::lead(&ranks, &dir, &grid, &sweep_options(a)) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("aris (rank 0): {e:#}");
+            ranks.abort(1)
+        }
+    };
+    report_sweep(sweep::finish_folder(&dir, &grid, &records, stats), &dir)
+}
+
+/// The sweep and its folder from the arguments (a new folder is made); the exit code of
+/// an input error.
+fn open_sweep(a: &SweepArgs) -> Result<(aris::sweep::Grid, PathBuf), ExitCode> {
+    use aris::sweep;
     let fail = |e: &dyn std::fmt::Display| {
         eprintln!("aris: {e}");
         ExitCode::from(EXIT_INPUT)
     };
-    let (grid, dir) = match (&a.resume, &a.preset, &a.config) {
+    match (&a.resume, &a.preset, &a.config) {
         (Some(dir), _, _) => {
             if a.out.as_ref().is_some_and(|o| o != dir) {
-                return fail(&"--resume continues the sweep in its own folder; leave out --out");
+                return Err(fail(
+                    &"--resume continues the sweep in its own folder; leave out --out",
+                ));
             }
-            match sweep::load_folder(dir) {
-                Ok(g) => (g, dir.clone()),
-                Err(e) => return fail(&e),
-            }
+            sweep::load_folder(dir)
+                .map(|g| (g, dir.clone()))
+                .map_err(|e| fail(&e))
         }
         (None, preset, config) => {
             let loaded = match (preset, config) {
@@ -1022,35 +1085,45 @@ fn sweep_command(a: SweepArgs) -> ExitCode {
                     }),
                 },
                 _ => {
-                    return fail(
+                    return Err(fail(
                         &"give --preset NAME, --config FILE or --resume DIR (aris sweep --list)",
-                    );
+                    ));
                 }
             };
-            let grid = match loaded {
-                Ok(g) => g,
-                Err(e) => return fail(&e),
-            };
+            let grid = loaded.map_err(|e| fail(&e))?;
             let dir = a
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("sweeps").join(&grid.spec.sweep.name));
-            if let Err(e) = sweep::create_folder(&dir, &grid) {
-                return fail(&e);
-            }
-            (grid, dir)
+            sweep::create_folder(&dir, &grid).map_err(|e| fail(&e))?;
+            Ok((grid, dir))
         }
-    };
-    let opts = sweep::RunOptions {
+    }
+}
+
+fn sweep_options(a: &SweepArgs) -> aris::sweep::RunOptions {
+    aris::sweep::RunOptions {
         threads: a.threads,
         progress: !a.quiet,
         reuse: !a.no_reuse,
         limit: a.limit,
-    };
-    match sweep::run_folder(&dir, &grid, &opts) {
+    }
+}
+
+/// Print what a sweep run did; its exit code.
+fn report_sweep(
+    result: anyhow::Result<(aris::sweep::exec::RunStats, bool)>,
+    dir: &Path,
+) -> ExitCode {
+    match result {
         Ok((stats, complete)) => {
+            let ranks = if stats.ranks > 1 {
+                format!(" over {} ranks", stats.ranks)
+            } else {
+                String::new()
+            };
             println!(
-                "{}: {} simulations run ({} found done, {} arrays planned) in {:.1} s on {} threads: {:.3} simulations/s/core",
+                "{}: {} simulations run ({} found done, {} arrays planned) in {:.1} s on {} threads{ranks}: {:.3} simulations/s/core",
                 dir.display(),
                 stats.simulated,
                 stats.resumed,

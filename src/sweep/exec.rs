@@ -98,8 +98,12 @@ pub struct RunStats {
     pub planned_arrays: usize,
     /// Wall-clock seconds.
     pub wall_s: f64,
-    /// Worker threads.
+    /// Worker threads (over every rank).
     pub threads: usize,
+    /// MPI ranks (1 on one machine).
+    pub ranks: usize,
+    /// Simulations that failed, by index (their results are missing).
+    pub failed: Vec<SimFailure>,
 }
 
 /// The array configuration with the radiometry and C_w put to canonical values; with
@@ -300,124 +304,309 @@ pub fn read_records(path: &Path, grid: &Grid) -> Result<BTreeMap<usize, SimRecor
     Ok(out)
 }
 
-/// Run every simulation of `grid` not yet in `dir/simulations.jsonl`, appending each result.
+/// A simulation that failed, and why.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimFailure {
+    /// Simulation index.
+    pub sim: usize,
+    /// Its point, described ("band = 8.4 GHz, separation = 1 deg").
+    pub point: String,
+    /// The MPI rank that ran it (None on one machine).
+    pub rank: Option<usize>,
+    /// The cause chain.
+    pub message: String,
+}
+
+impl std::fmt::Display for SimFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "simulation {} ({})", self.sim, self.point)?;
+        if let Some(r) = self.rank {
+            write!(f, " on rank {r}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+/// What one simulation of a work unit came to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Outcome {
+    /// Its figures.
+    Done(SimRecord),
+    /// Why it has none.
+    Failed(SimFailure),
+}
+
+/// The error of a sweep some of whose simulations failed: the others' results are in
+/// `simulations.jsonl`, and `--resume` reruns only the missing ones.
+#[derive(Clone, Debug, thiserror::Error)]
+#[error(
+    "{} of {n_sims} simulations failed (the others' results are kept in {dir}/{RESULTS_LINES}; aris sweep --resume {dir} reruns only the missing ones):{}",
+    failures.len(),
+    failures.iter().map(|f| format!("\n  {f}")).collect::<String>()
+)]
+pub struct SweepFailed {
+    /// The sweep folder.
+    pub dir: String,
+    /// Simulations in the grid.
+    pub n_sims: usize,
+    /// Each failure, by simulation index.
+    pub failures: Vec<SimFailure>,
+}
+
+/// Test hook: `ARIS_TEST_SWEEP_FAULT=fail:<sim>` makes simulation `<sim>` fail with an
+/// error; `die:<sim>` makes the process that starts it abort (a crashed MPI rank).
+struct Fault {
+    action: Option<(String, usize)>,
+}
+
+impl Fault {
+    fn from_env() -> Self {
+        let action = std::env::var("ARIS_TEST_SWEEP_FAULT").ok().and_then(|v| {
+            let (what, sim) = v.split_once(':')?;
+            Some((what.to_string(), sim.parse().ok()?))
+        });
+        Fault { action }
+    }
+
+    fn at(&self, sim: usize) -> Result<()> {
+        match &self.action {
+            Some((what, s)) if *s == sim && what == "fail" => {
+                Err(anyhow!("injected failure (ARIS_TEST_SWEEP_FAULT)"))
+            }
+            Some((what, s)) if *s == sim && what == "die" => {
+                eprintln!("aris: injected crash at simulation {sim} (ARIS_TEST_SWEEP_FAULT)");
+                std::process::abort()
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Group simulations (indices, in order) into work units: those that can share one planned
+/// array (see the module overview) with `reuse`, else one simulation each. A unit's first
+/// simulation is the one its array is planned for, so a unit must run whole, wherever it
+/// runs, for the results not to depend on how the units are spread.
+pub fn plan_units(grid: &Grid, sims: &[usize], reuse: bool) -> Result<Vec<Vec<usize>>> {
+    let mut units: Vec<Vec<usize>> = Vec::new();
+    let mut by_key: BTreeMap<String, usize> = BTreeMap::new();
+    for &i in sims {
+        if !reuse {
+            units.push(vec![i]);
+            continue;
+        }
+        let (s, _) = grid.settings(&grid.sim(i))?;
+        let key = reuse_key(&pipeline::array_config(&s), false);
+        match by_key.get(&key) {
+            Some(&u) => units[u].push(i),
+            None => {
+                by_key.insert(key, units.len());
+                units.push(vec![i]);
+            }
+        }
+    }
+    Ok(units)
+}
+
+/// Run one work unit on the current rayon pool: plan its array once, then every simulation,
+/// handing each outcome to `sink` as it finishes (from any worker thread). A failed
+/// simulation (or a failed planning, which fails them all) is an outcome, not an error; the
+/// error is only the sink's. Returns the arrays planned (1, or 0 when planning failed).
+pub fn run_unit(
+    grid: &Grid,
+    sims: &[usize],
+    sink: &(dyn Fn(Outcome) -> Result<()> + Sync),
+) -> Result<usize> {
+    let fault = Fault::from_env();
+    let failure = |sim: &Sim, e: &anyhow::Error| {
+        Outcome::Failed(SimFailure {
+            sim: sim.index,
+            point: grid.describe(sim.point),
+            rank: None,
+            message: format!("{e:#}"),
+        })
+    };
+    let mut configs = Vec::with_capacity(sims.len());
+    for &i in sims {
+        let sim = grid.sim(i);
+        match grid.settings(&sim) {
+            Ok((s, text)) => configs.push((sim, s, text)),
+            Err(e) => sink(failure(&sim, &e.into()))?,
+        }
+    }
+    let Some((_, first, _)) = configs.first() else {
+        return Ok(0);
+    };
+    let others: Vec<&Settings> = configs.iter().map(|(_, s, _)| s).collect();
+    let reference = match plan_reference(first, &others) {
+        Ok(r) => r,
+        Err(e) => {
+            let e = e.context("planning the array of this work unit");
+            for (sim, _, _) in &configs {
+                sink(failure(sim, &e))?;
+            }
+            return Ok(0);
+        }
+    };
+    configs.par_iter().try_for_each(|(sim, s, text)| {
+        let rec = fault.at(sim.index).and_then(|()| {
+            let stations = derive(&reference, &pipeline::array_config(s))?;
+            measure(sim, grid, s, text, &reference, stations)
+        });
+        sink(match rec {
+            Ok(r) => Outcome::Done(r),
+            Err(e) => failure(sim, &e),
+        })
+    })?;
+    Ok(1)
+}
+
+/// A worker thread pool of `threads` (None: RAYON_NUM_THREADS or every core).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        b = b.num_threads(n.max(1));
+    }
+    b.build().context("starting the worker threads")
+}
+
+/// `simulations.jsonl` open for appending, with the results it holds, the failures seen and
+/// the progress bar: where every outcome of a run goes, whichever process computed it.
+pub struct Journal {
+    path: std::path::PathBuf,
+    file: std::fs::File,
+    records: BTreeMap<usize, SimRecord>,
+    failures: Vec<SimFailure>,
+    resumed: usize,
+    simulated: usize,
+    bar: ProgressBar,
+    t0: Instant,
+}
+
+impl Journal {
+    /// Read the results already in `dir` (dropping a damaged last line) and open the file
+    /// for appending.
+    pub fn open(grid: &Grid, dir: &Path, progress: bool) -> Result<Journal> {
+        let t0 = Instant::now();
+        let path = dir.join(RESULTS_LINES);
+        let records = read_records(&path, grid)?;
+        let bar = if progress {
+            ProgressBar::new(grid.n_sims() as u64)
+        } else {
+            ProgressBar::hidden()
+        };
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} {pos}/{len} simulations {bar:40} {per_sec} ({eta} left) {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_position(records.len() as u64);
+        bar.reset_eta();
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        Ok(Journal {
+            path,
+            file,
+            resumed: records.len(),
+            records,
+            failures: Vec::new(),
+            simulated: 0,
+            bar,
+            t0,
+        })
+    }
+
+    /// The simulations still to run, in index order, at most `limit` of them.
+    pub fn todo(&self, grid: &Grid, limit: Option<usize>) -> Vec<usize> {
+        let mut todo: Vec<usize> = (0..grid.n_sims())
+            .filter(|i| !self.records.contains_key(i))
+            .collect();
+        if let Some(limit) = limit {
+            todo.truncate(limit);
+        }
+        todo
+    }
+
+    /// Show what is being run.
+    pub fn started(&self, what: String) {
+        self.bar.set_message(what);
+    }
+
+    /// Take one outcome: append a result to the file (flushed, so a kill loses nothing
+    /// that was written), or note a failure.
+    pub fn take(&mut self, outcome: Outcome) -> Result<()> {
+        match outcome {
+            Outcome::Done(rec) => {
+                let line = serde_json::to_string(&rec)?;
+                writeln!(self.file, "{line}")
+                    .and_then(|()| self.file.flush())
+                    .with_context(|| format!("appending to {}", self.path.display()))?;
+                self.records.insert(rec.sim, rec);
+                self.simulated += 1;
+                self.bar.inc(1);
+            }
+            Outcome::Failed(f) => {
+                self.bar.suspend(|| eprintln!("aris: {f}"));
+                self.failures.push(f);
+            }
+        }
+        Ok(())
+    }
+
+    /// Close the run: every result (found and new) and what the run did.
+    pub fn finish(
+        mut self,
+        planned_arrays: usize,
+        threads: usize,
+        ranks: usize,
+    ) -> (BTreeMap<usize, SimRecord>, RunStats) {
+        self.bar.finish_and_clear();
+        self.failures.sort_by_key(|f| f.sim);
+        let stats = RunStats {
+            simulated: self.simulated,
+            resumed: self.resumed,
+            planned_arrays,
+            wall_s: self.t0.elapsed().as_secs_f64(),
+            threads,
+            ranks,
+            failed: self.failures,
+        };
+        (self.records, stats)
+    }
+}
+
+/// Run every simulation of `grid` not yet in `dir/simulations.jsonl` on this machine,
+/// appending each result; a failed simulation is reported in the stats and the others go on.
 pub fn run(
     grid: &Grid,
     dir: &Path,
     opts: &RunOptions,
 ) -> Result<(BTreeMap<usize, SimRecord>, RunStats)> {
-    let t0 = Instant::now();
-    let path = dir.join(RESULTS_LINES);
-    let done = read_records(&path, grid)?;
-    let resumed = done.len();
-    let mut todo: Vec<usize> = (0..grid.n_sims())
-        .filter(|i| !done.contains_key(i))
-        .collect();
-    if let Some(limit) = opts.limit {
-        todo.truncate(limit);
-    }
-    // Configurations, grouped by what planning they can share.
-    let mut configs = Vec::with_capacity(todo.len());
-    for &i in &todo {
-        let sim = grid.sim(i);
-        let (s, text) = grid.settings(&sim)?;
-        configs.push((sim, s, text));
-    }
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut by_key: BTreeMap<String, usize> = BTreeMap::new();
-    for (k, (_, s, _)) in configs.iter().enumerate() {
-        if opts.reuse {
-            let key = reuse_key(&pipeline::array_config(s), false);
-            match by_key.get(&key) {
-                Some(&g) => groups[g].push(k),
-                None => {
-                    by_key.insert(key, groups.len());
-                    groups.push(vec![k]);
-                }
-            }
-        } else {
-            groups.push(vec![k]);
-        }
-    }
-    let pool = {
-        let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(n) = opts.threads {
-            b = b.num_threads(n.max(1));
-        }
-        b.build().context("starting the worker threads")?
-    };
+    let journal = Journal::open(grid, dir, opts.progress)?;
+    let units = plan_units(grid, &journal.todo(grid, opts.limit), opts.reuse)?;
+    let pool = thread_pool(opts.threads)?;
     let threads = pool.current_num_threads();
-    let bar = if opts.progress {
-        ProgressBar::new(grid.n_sims() as u64)
-    } else {
-        ProgressBar::hidden()
+    let journal = Mutex::new(journal);
+    let lock = || {
+        journal
+            .lock()
+            .map_err(|_| anyhow!("a worker thread panicked"))
     };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} {pos}/{len} simulations {bar:40} {per_sec} ({eta} left) {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_position(resumed as u64);
-    bar.reset_eta();
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .with_context(|| format!("opening {}", path.display()))?;
-    let sink = Mutex::new((file, BTreeMap::new()));
-    let planned = std::sync::atomic::AtomicUsize::new(0);
-    pool.install(|| -> Result<()> {
-        for group in &groups {
-            let (first_sim, first_s, _) = &configs[group[0]];
-            bar.set_message(grid.describe(first_sim.point));
-            let others: Vec<&Settings> = group.iter().map(|&k| &configs[k].1).collect();
-            let reference = plan_reference(first_s, &others).with_context(|| {
-                format!(
-                    "simulation {} ({})",
-                    first_sim.index,
-                    grid.describe(first_sim.point)
-                )
-            })?;
-            planned.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            group.par_iter().try_for_each(|&k| -> Result<()> {
-                let (sim, s, text) = &configs[k];
-                let stations = derive(&reference, &pipeline::array_config(s))?;
-                let rec = measure(sim, grid, s, text, &reference, stations).with_context(|| {
-                    format!("simulation {} ({})", sim.index, grid.describe(sim.point))
-                })?;
-                let line = serde_json::to_string(&rec)?;
-                let mut guard = sink
-                    .lock()
-                    .map_err(|_| anyhow!("a worker thread panicked"))?;
-                let (file, got) = &mut *guard;
-                writeln!(file, "{line}")
-                    .with_context(|| format!("appending to {}", path.display()))?;
-                file.flush()?;
-                got.insert(rec.sim, rec);
-                bar.inc(1);
-                Ok(())
-            })?;
+    let planned = pool.install(|| -> Result<usize> {
+        let mut planned = 0;
+        for unit in &units {
+            lock()?.started(grid.describe(grid.sim(unit[0]).point));
+            planned += run_unit(grid, unit, &|o| lock()?.take(o))?;
         }
-        Ok(())
+        Ok(planned)
     })?;
-    bar.finish_and_clear();
-    let (_, new) = sink
+    let journal = journal
         .into_inner()
         .map_err(|_| anyhow!("a worker thread panicked"))?;
-    let simulated = new.len();
-    let mut all = done;
-    all.extend(new);
-    Ok((
-        all,
-        RunStats {
-            simulated,
-            resumed,
-            planned_arrays: planned.into_inner(),
-            wall_s: t0.elapsed().as_secs_f64(),
-            threads,
-        },
-    ))
+    Ok(journal.finish(planned, threads, 1))
 }
 
 /// Which simulations are missing.

@@ -4,8 +4,11 @@
 //! it into points (every combination of axis levels) and simulations (each point at every
 //! position angle and seed, averaged as section 4.2.1 does over its 16 angles). [`exec`] runs
 //! them on every core, sharing planning where that is exact, appending each result to
-//! `simulations.jsonl`; [`results`] averages per point and writes CSV and JSON; [`plots`] and
-//! [`report`] make the figures and the markdown page beside the paper's conclusions.
+//! `simulations.jsonl`; with `--features mpi`, `mpi` runs one sweep over the ranks of an
+//! MPI job (`mpirun -n N aris sweep ...`) to the same files ([`launch`] tells a build
+//! without it that it was started under `mpirun`); [`results`] averages per point and
+//! writes CSV and JSON; [`plots`] and [`report`] make the figures and the markdown page
+//! beside the paper's conclusions.
 //!
 //! A sweep folder holds `sweep.toml` (the sweep file, so `--resume` needs nothing else),
 //! `simulations.jsonl`, and once complete `results.json`, `points.csv`, `simulations.csv`,
@@ -14,11 +17,15 @@
 pub mod exec;
 pub mod fit;
 pub mod grid;
+pub mod launch;
+#[cfg(feature = "mpi")]
+pub mod mpi;
 pub mod plots;
 pub mod report;
 pub mod results;
 pub mod spec;
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow};
@@ -134,21 +141,35 @@ pub fn create_folder(dir: &Path, grid: &Grid) -> Result<(), SpecError> {
     std::fs::write(dir.join(SWEEP_FILE), &grid.text).map_err(io)
 }
 
-/// Run what is missing in a sweep folder and, once complete, write its results.
-/// Returns the stats and whether the sweep is complete.
+/// Run what is missing in a sweep folder on this machine and, once complete, write its
+/// results. Returns the stats and whether the sweep is complete; an error if a simulation
+/// failed ([`exec::SweepFailed`], after keeping the others' results).
 pub fn run_folder(dir: &Path, grid: &Grid, opts: &RunOptions) -> Result<(exec::RunStats, bool)> {
     let (records, stats) = exec::run(grid, dir, opts)?;
-    let complete = exec::missing(grid, &records).is_empty();
+    finish_folder(dir, grid, &records, stats)
+}
+
+/// After a run (on this machine or over MPI ranks): write `timing.json` and, once every
+/// simulation is in, the results; fail with [`exec::SweepFailed`] if any simulation failed.
+pub fn finish_folder(
+    dir: &Path,
+    grid: &Grid,
+    records: &BTreeMap<usize, exec::SimRecord>,
+    stats: exec::RunStats,
+) -> Result<(exec::RunStats, bool)> {
+    let complete = exec::missing(grid, records).is_empty();
     if complete {
-        let r = results::aggregate(grid, &records)?;
+        let r = results::aggregate(grid, records)?;
         results::write(dir, &r)?;
     }
     let timing = serde_json::json!({
         "simulated": stats.simulated,
         "resumed": stats.resumed,
+        "failed": stats.failed.len(),
         "planned_arrays": stats.planned_arrays,
         "wall_s": stats.wall_s,
         "threads": stats.threads,
+        "ranks": stats.ranks,
         "simulations_per_second_per_core": stats.simulated as f64 / stats.wall_s / stats.threads as f64,
     });
     std::fs::write(
@@ -156,6 +177,14 @@ pub fn run_folder(dir: &Path, grid: &Grid, opts: &RunOptions) -> Result<(exec::R
         serde_json::to_string_pretty(&timing)? + "\n",
     )
     .context("writing timing.json")?;
+    if !stats.failed.is_empty() {
+        return Err(exec::SweepFailed {
+            dir: dir.display().to_string(),
+            n_sims: grid.n_sims(),
+            failures: stats.failed,
+        }
+        .into());
+    }
     Ok((stats, complete))
 }
 

@@ -1,0 +1,307 @@
+//! One sweep over the ranks of an MPI job (`--features mpi`; `mpirun -n N aris sweep ...`).
+//!
+//! Rank 0 leads: it opens (or creates) the sweep folder, broadcasts the sweep file, groups the
+//! missing simulations into work units ([`exec::plan_units`]: one reuse group, sharing one
+//! planned array, a unit) and hands them out one at a time to whichever rank asks for work,
+//! itself included (a thread of rank 0 computes units too). A rank asks again as soon as its
+//! unit is done, so fast and slow ranks, and large and small units, keep every rank busy
+//! until the queue is empty. Each simulation's outcome is sent to rank 0 as it finishes;
+//! rank 0 appends results to `simulations.jsonl` as they arrive and ends with the same
+//! files as a one-machine sweep ([`super::finish_folder`]).
+//!
+//! The files are byte-identical whatever the number of ranks: the seeds depend only on the
+//! sweep seed and the point, a unit runs whole on one rank (its array planned for its first
+//! simulation, as on one machine), and the results are sorted by simulation index before
+//! they are written (only the order of the lines in `simulations.jsonl`, as with threads,
+//! and `timing.json` depend on who finished first).
+//!
+//! Messages (point to point on the world communicator, JSON bytes; MPI keeps the order of
+//! the messages from one rank, so a rank's outcomes always arrive before its next request):
+//!
+//! | tag           | from -> to  | payload                                            |
+//! |---------------|-------------|----------------------------------------------------|
+//! | (broadcast)   | 0 -> all    | [`Setup`]: the sweep file; empty: nothing to do    |
+//! | [`TAG_ASK`]     | rank -> 0   | [`Ask`]: ready for a unit (after each unit)      |
+//! | [`TAG_UNIT`]    | 0 -> rank   | the unit's simulation indices; empty: stop       |
+//! | [`TAG_OUTCOME`] | rank -> 0   | one [`Outcome`]                                  |
+//!
+//! A simulation that fails on a rank is an outcome like a result: rank 0 reports it with the
+//! rank, the other units go on, and the sweep ends with [`exec::SweepFailed`]. A rank that
+//! dies takes the job down (MPI ends every rank; `mpirun` names the rank): what had arrived
+//! is in `simulations.jsonl`, and `aris sweep --resume DIR` (with or without `mpirun`) runs
+//! only what is missing.
+
+use std::collections::{BTreeMap, VecDeque};
+use std::path::Path;
+use std::time::Duration;
+
+use anyhow::{Context, Result, anyhow};
+use mpi::environment::Universe;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use serde::{Deserialize, Serialize};
+
+use super::exec::{self, Journal, Outcome, RunOptions, RunStats, SimRecord};
+use super::grid::Grid;
+
+/// Tag of a rank's request for work.
+pub const TAG_ASK: mpi::Tag = 1;
+/// Tag of a work unit (or, empty, the order to stop).
+pub const TAG_UNIT: mpi::Tag = 2;
+/// Tag of one simulation's outcome.
+pub const TAG_OUTCOME: mpi::Tag = 3;
+
+/// What rank 0 broadcasts: the sweep, for ranks that may not see its folder.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Setup {
+    /// Where the sweep file came from (for messages).
+    pub origin: String,
+    /// The sweep file.
+    pub text: String,
+}
+
+/// A rank's request for work.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Ask {
+    /// Its worker threads.
+    pub threads: usize,
+    /// Arrays it planned for the unit it just finished (0 on the first request).
+    pub planned: usize,
+}
+
+/// MPI, started for this process (finalized when dropped).
+pub struct Ranks {
+    _universe: Universe,
+    world: SimpleCommunicator,
+}
+
+impl Ranks {
+    /// Start MPI (only the main thread calls it: `MPI_THREAD_FUNNELED`).
+    pub fn init() -> Result<Ranks> {
+        let (universe, provided) = mpi::initialize_with_threading(mpi::Threading::Funneled)
+            .ok_or_else(|| anyhow!("MPI was already initialised"))?;
+        if provided < mpi::Threading::Funneled {
+            return Err(anyhow!(
+                "the MPI library gives {provided:?} threading; aris needs Funneled (worker threads that never call MPI)"
+            ));
+        }
+        let world = universe.world();
+        Ok(Ranks {
+            _universe: universe,
+            world,
+        })
+    }
+
+    /// This process's rank.
+    pub fn rank(&self) -> usize {
+        self.world.rank() as usize
+    }
+
+    /// The number of ranks.
+    pub fn size(&self) -> usize {
+        self.world.size() as usize
+    }
+
+    /// End every rank of the job (after an error on which the others would wait forever).
+    pub fn abort(&self, code: i32) -> ! {
+        self.world.abort(code)
+    }
+
+    /// Rank 0, when it cannot start the sweep: tell the other ranks there is nothing to do.
+    pub fn dismiss(&self) {
+        broadcast(&self.world, Some(Vec::new()));
+    }
+}
+
+/// Rank 0 sends `bytes` to every rank; every other rank passes None and gets them.
+fn broadcast(world: &SimpleCommunicator, bytes: Option<Vec<u8>>) -> Vec<u8> {
+    let root = world.process_at_rank(0);
+    let mut len = bytes.as_ref().map_or(0, |b| b.len() as u64);
+    root.broadcast_into(&mut len);
+    let mut buf = bytes.unwrap_or_else(|| vec![0; len as usize]);
+    if len > 0 {
+        root.broadcast_into(&mut buf[..]);
+    }
+    buf
+}
+
+/// Something the leader heard from a rank.
+enum Event {
+    Ask(Ask),
+    Outcome(Outcome),
+}
+
+/// How long the leader sleeps between polls when nothing arrived: from 50 us, doubling to
+/// 2 ms, so an idle leader costs nothing and a busy one answers within a poll.
+const POLL_MIN: Duration = Duration::from_micros(50);
+const POLL_MAX: Duration = Duration::from_millis(2);
+
+/// Rank 0: run what is missing in the sweep folder `dir` over every rank (see the module
+/// overview). Returns every result and what the run did; an error only when the run itself
+/// broke (then the caller should [`Ranks::abort`]: other ranks may be waiting).
+pub fn lead(
+    ranks: &Ranks,
+    dir: &Path,
+    grid: &Grid,
+    opts: &RunOptions,
+) -> Result<(BTreeMap<usize, SimRecord>, RunStats)> {
+    let setup = Setup {
+        origin: grid.origin.clone(),
+        text: grid.text.clone(),
+    };
+    broadcast(&ranks.world, Some(serde_json::to_vec(&setup)?));
+    let mut journal = Journal::open(grid, dir, opts.progress)?;
+    let mut queue: VecDeque<Vec<usize>> =
+        exec::plan_units(grid, &journal.todo(grid, opts.limit), opts.reuse)?.into();
+    let pool = exec::thread_pool(opts.threads)?;
+    let (to_local, local_units) = crossbeam_channel::unbounded::<Vec<usize>>();
+    let (local_events, from_local) = crossbeam_channel::unbounded::<Event>();
+    let mut to_local = Some(to_local);
+    let (mut threads, mut planned, mut stopped) = (0, 0, 0);
+    std::thread::scope(|s| -> Result<()> {
+        let local = s.spawn(move || -> Result<()> {
+            let send = |e| {
+                local_events
+                    .send(e)
+                    .map_err(|_| anyhow!("rank 0's scheduler stopped listening"))
+            };
+            let mut done = 0;
+            loop {
+                send(Event::Ask(Ask {
+                    threads: pool.current_num_threads(),
+                    planned: done,
+                }))?;
+                let Ok(unit) = local_units.recv() else {
+                    return Ok(());
+                };
+                done =
+                    pool.install(|| exec::run_unit(grid, &unit, &|o| send(Event::Outcome(o))))?;
+            }
+        });
+        let mut first_ask = vec![true; ranks.size()];
+        let mut pause = POLL_MIN;
+        while stopped < ranks.size() {
+            // Rank 0's own worker first (once stopped, it sends nothing more), then the others.
+            let mine = match to_local.as_ref().map(|_| from_local.try_recv()) {
+                Some(Ok(e)) => Some((0, e)),
+                Some(Err(crossbeam_channel::TryRecvError::Disconnected)) => {
+                    return match local.join() {
+                        Ok(Err(e)) => Err(e.context("rank 0's worker thread")),
+                        _ => Err(anyhow!("rank 0's worker thread stopped unexpectedly")),
+                    };
+                }
+                _ => None,
+            };
+            let event = match mine {
+                Some(e) => Some(e),
+                None => receive(&ranks.world)?,
+            };
+            let Some((rank, event)) = event else {
+                std::thread::sleep(pause);
+                pause = (pause * 2).min(POLL_MAX);
+                continue;
+            };
+            pause = POLL_MIN;
+            match event {
+                Event::Outcome(Outcome::Failed(mut f)) => {
+                    f.rank = Some(rank);
+                    journal.take(Outcome::Failed(f))?;
+                }
+                Event::Outcome(done) => journal.take(done)?,
+                Event::Ask(ask) => {
+                    if std::mem::take(&mut first_ask[rank]) {
+                        threads += ask.threads;
+                    }
+                    planned += ask.planned;
+                    let unit = queue.pop_front();
+                    if let Some(u) = &unit {
+                        journal.started(format!(
+                            "rank {rank}: {}",
+                            grid.describe(grid.sim(u[0]).point)
+                        ));
+                    } else {
+                        stopped += 1;
+                    }
+                    match (rank, unit) {
+                        (0, Some(u)) => to_local
+                            .as_ref()
+                            .ok_or_else(|| anyhow!("internal: rank 0's worker already stopped"))?
+                            .send(u)
+                            .map_err(|_| anyhow!("rank 0's worker thread stopped"))?,
+                        (0, None) => to_local = None,
+                        (r, u) => ranks.world.process_at_rank(r as i32).send_with_tag(
+                            &serde_json::to_vec(&u.unwrap_or_default())?[..],
+                            TAG_UNIT,
+                        ),
+                    }
+                }
+            }
+        }
+        match local.join() {
+            Ok(r) => r,
+            Err(_) => Err(anyhow!("rank 0's worker thread panicked")),
+        }
+    })?;
+    Ok(journal.finish(planned, threads, ranks.size()))
+}
+
+/// A message from any other rank, if one is waiting.
+fn receive(world: &SimpleCommunicator) -> Result<Option<(usize, Event)>> {
+    let Some(probed) = world.any_process().immediate_matched_probe() else {
+        return Ok(None);
+    };
+    let (bytes, status) = probed.matched_receive_vec::<u8>();
+    let (rank, tag) = (status.source_rank(), status.tag());
+    let what = || format!("a message from rank {rank} (tag {tag})");
+    let event = match tag {
+        TAG_ASK => Event::Ask(serde_json::from_slice(&bytes).with_context(what)?),
+        TAG_OUTCOME => Event::Outcome(serde_json::from_slice(&bytes).with_context(what)?),
+        _ => return Err(anyhow!("unexpected {}", what())),
+    };
+    Ok(Some((rank as usize, event)))
+}
+
+/// Every rank but 0: run the units rank 0 hands out, on `threads` worker threads (None:
+/// RAYON_NUM_THREADS or every core), until it says stop.
+pub fn follow(ranks: &Ranks, threads: Option<usize>) -> Result<()> {
+    let bytes = broadcast(&ranks.world, None);
+    if bytes.is_empty() {
+        return Ok(());
+    }
+    let setup: Setup = serde_json::from_slice(&bytes).context("the sweep from rank 0")?;
+    let grid = super::load_grid(&setup.text, &setup.origin)?;
+    let pool = exec::thread_pool(threads)?;
+    let leader = ranks.world.process_at_rank(0);
+    let mut planned = 0;
+    loop {
+        let ask = Ask {
+            threads: pool.current_num_threads(),
+            planned,
+        };
+        leader.send_with_tag(&serde_json::to_vec(&ask)?[..], TAG_ASK);
+        let (bytes, _) = leader.receive_vec_with_tag::<u8>(TAG_UNIT);
+        let unit: Vec<usize> = serde_json::from_slice(&bytes).context("a unit from rank 0")?;
+        if unit.is_empty() {
+            return Ok(());
+        }
+        let (tx, rx) = crossbeam_channel::unbounded::<Outcome>();
+        planned = std::thread::scope(|s| -> Result<usize> {
+            let worker = s.spawn(|| {
+                let tx = tx;
+                pool.install(|| {
+                    exec::run_unit(&grid, &unit, &|o| {
+                        tx.send(o)
+                            .map_err(|_| anyhow!("the rank's sender stopped listening"))
+                    })
+                })
+            });
+            // MPI from this (the main) thread only, as each outcome comes.
+            for o in rx {
+                leader.send_with_tag(&serde_json::to_vec(&o)?[..], TAG_OUTCOME);
+            }
+            worker
+                .join()
+                .map_err(|_| anyhow!("a worker thread panicked"))?
+        })?;
+    }
+}
