@@ -1118,7 +1118,10 @@ fn report_sweep(
     match result {
         Ok((stats, complete)) => {
             let ranks = if stats.ranks > 1 {
-                format!(" over {} ranks", stats.ranks)
+                format!(
+                    " over {} ranks ({} units, {:.3} s waiting for them)",
+                    stats.ranks, stats.units, stats.waited_s
+                )
             } else {
                 String::new()
             };

@@ -102,6 +102,11 @@ pub struct RunStats {
     pub threads: usize,
     /// MPI ranks (1 on one machine).
     pub ranks: usize,
+    /// Work units run (reuse groups, or single simulations without reuse).
+    pub units: usize,
+    /// Seconds the ranks spent, in all, waiting to be handed their next unit (the
+    /// scheduling overhead; 0 on one machine).
+    pub waited_s: f64,
     /// Simulations that failed, by index (their results are missing).
     pub failed: Vec<SimFailure>,
 }
@@ -557,25 +562,37 @@ impl Journal {
     }
 
     /// Close the run: every result (found and new) and what the run did.
-    pub fn finish(
-        mut self,
-        planned_arrays: usize,
-        threads: usize,
-        ranks: usize,
-    ) -> (BTreeMap<usize, SimRecord>, RunStats) {
+    pub fn finish(mut self, spread: Spread) -> (BTreeMap<usize, SimRecord>, RunStats) {
         self.bar.finish_and_clear();
         self.failures.sort_by_key(|f| f.sim);
         let stats = RunStats {
             simulated: self.simulated,
             resumed: self.resumed,
-            planned_arrays,
+            planned_arrays: spread.planned_arrays,
             wall_s: self.t0.elapsed().as_secs_f64(),
-            threads,
-            ranks,
+            threads: spread.threads,
+            ranks: spread.ranks,
+            units: spread.units,
+            waited_s: spread.waited_s,
             failed: self.failures,
         };
         (self.records, stats)
     }
+}
+
+/// How a run was spread over processes, for its [`RunStats`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Spread {
+    /// Arrays planned.
+    pub planned_arrays: usize,
+    /// Worker threads over every rank.
+    pub threads: usize,
+    /// MPI ranks (1 on one machine).
+    pub ranks: usize,
+    /// Work units run.
+    pub units: usize,
+    /// Seconds the ranks spent, in all, waiting to be handed their next unit.
+    pub waited_s: f64,
 }
 
 /// Run every simulation of `grid` not yet in `dir/simulations.jsonl` on this machine,
@@ -606,7 +623,13 @@ pub fn run(
     let journal = journal
         .into_inner()
         .map_err(|_| anyhow!("a worker thread panicked"))?;
-    Ok(journal.finish(planned, threads, 1))
+    Ok(journal.finish(Spread {
+        planned_arrays: planned,
+        threads,
+        ranks: 1,
+        units: units.len(),
+        waited_s: 0.0,
+    }))
 }
 
 /// Which simulations are missing.

@@ -170,6 +170,8 @@ pub fn finish_folder(
         "wall_s": stats.wall_s,
         "threads": stats.threads,
         "ranks": stats.ranks,
+        "units": stats.units,
+        "waited_for_units_s": stats.waited_s,
         "simulations_per_second_per_core": stats.simulated as f64 / stats.wall_s / stats.threads as f64,
     });
     std::fs::write(

@@ -33,7 +33,7 @@
 
 use std::collections::{BTreeMap, VecDeque};
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
 use mpi::environment::Universe;
@@ -67,6 +67,8 @@ pub struct Ask {
     pub threads: usize,
     /// Arrays it planned for the unit it just finished (0 on the first request).
     pub planned: usize,
+    /// Seconds it waited for that unit, from asking to having it.
+    pub waited_s: f64,
 }
 
 /// MPI, started for this process (finalized when dropped).
@@ -131,10 +133,12 @@ enum Event {
     Outcome(Outcome),
 }
 
-/// How long the leader sleeps between polls when nothing arrived: from 50 us, doubling to
-/// 2 ms, so an idle leader costs nothing and a busy one answers within a poll.
+/// How long the leader waits (for its own worker) between polls of the other ranks when
+/// nothing arrived: from 50 us, doubling to 1 ms, so an idle leader costs next to nothing
+/// and a rank asking for work waits at most about a millisecond for the poll.
 const POLL_MIN: Duration = Duration::from_micros(50);
-const POLL_MAX: Duration = Duration::from_millis(2);
+/// The longest wait between polls.
+const POLL_MAX: Duration = Duration::from_millis(1);
 
 /// Rank 0: run what is missing in the sweep folder `dir` over every rank (see the module
 /// overview). Returns every result and what the run did; an error only when the run itself
@@ -157,7 +161,12 @@ pub fn lead(
     let (to_local, local_units) = crossbeam_channel::unbounded::<Vec<usize>>();
     let (local_events, from_local) = crossbeam_channel::unbounded::<Event>();
     let mut to_local = Some(to_local);
-    let (mut threads, mut planned, mut stopped) = (0, 0, 0);
+    let mut spread = exec::Spread {
+        ranks: ranks.size(),
+        units: queue.len(),
+        ..exec::Spread::default()
+    };
+    let mut stopped = 0;
     std::thread::scope(|s| -> Result<()> {
         let local = s.spawn(move || -> Result<()> {
             let send = |e| {
@@ -165,15 +174,18 @@ pub fn lead(
                     .send(e)
                     .map_err(|_| anyhow!("rank 0's scheduler stopped listening"))
             };
-            let mut done = 0;
+            let (mut done, mut waited_s) = (0, 0.0);
             loop {
                 send(Event::Ask(Ask {
                     threads: pool.current_num_threads(),
                     planned: done,
+                    waited_s,
                 }))?;
+                let asked = Instant::now();
                 let Ok(unit) = local_units.recv() else {
                     return Ok(());
                 };
+                waited_s = asked.elapsed().as_secs_f64();
                 done =
                     pool.install(|| exec::run_unit(grid, &unit, &|o| send(Event::Outcome(o))))?;
             }
@@ -181,23 +193,26 @@ pub fn lead(
         let mut first_ask = vec![true; ranks.size()];
         let mut pause = POLL_MIN;
         while stopped < ranks.size() {
-            // Rank 0's own worker first (once stopped, it sends nothing more), then the others.
-            let mine = match to_local.as_ref().map(|_| from_local.try_recv()) {
-                Some(Ok(e)) => Some((0, e)),
-                Some(Err(crossbeam_channel::TryRecvError::Disconnected)) => {
-                    return match local.join() {
-                        Ok(Err(e)) => Err(e.context("rank 0's worker thread")),
-                        _ => Err(anyhow!("rank 0's worker thread stopped unexpectedly")),
-                    };
-                }
-                _ => None,
-            };
-            let event = match mine {
+            // Another rank's message, else rank 0's own worker's, waited for up to `pause`
+            // (once stopped, that worker sends nothing more).
+            let event = match receive(&ranks.world)? {
                 Some(e) => Some(e),
-                None => receive(&ranks.world)?,
+                None if to_local.is_some() => match from_local.recv_timeout(pause) {
+                    Ok(e) => Some((0, e)),
+                    Err(crossbeam_channel::RecvTimeoutError::Timeout) => None,
+                    Err(crossbeam_channel::RecvTimeoutError::Disconnected) => {
+                        return match local.join() {
+                            Ok(Err(e)) => Err(e.context("rank 0's worker thread")),
+                            _ => Err(anyhow!("rank 0's worker thread stopped unexpectedly")),
+                        };
+                    }
+                },
+                None => {
+                    std::thread::sleep(pause);
+                    None
+                }
             };
             let Some((rank, event)) = event else {
-                std::thread::sleep(pause);
                 pause = (pause * 2).min(POLL_MAX);
                 continue;
             };
@@ -210,9 +225,10 @@ pub fn lead(
                 Event::Outcome(done) => journal.take(done)?,
                 Event::Ask(ask) => {
                     if std::mem::take(&mut first_ask[rank]) {
-                        threads += ask.threads;
+                        spread.threads += ask.threads;
                     }
-                    planned += ask.planned;
+                    spread.planned_arrays += ask.planned;
+                    spread.waited_s += ask.waited_s;
                     let unit = queue.pop_front();
                     if let Some(u) = &unit {
                         journal.started(format!(
@@ -242,7 +258,7 @@ pub fn lead(
             Err(_) => Err(anyhow!("rank 0's worker thread panicked")),
         }
     })?;
-    Ok(journal.finish(planned, threads, ranks.size()))
+    Ok(journal.finish(spread))
 }
 
 /// A message from any other rank, if one is waiting.
@@ -272,14 +288,17 @@ pub fn follow(ranks: &Ranks, threads: Option<usize>) -> Result<()> {
     let grid = super::load_grid(&setup.text, &setup.origin)?;
     let pool = exec::thread_pool(threads)?;
     let leader = ranks.world.process_at_rank(0);
-    let mut planned = 0;
+    let (mut planned, mut waited_s) = (0, 0.0);
     loop {
         let ask = Ask {
             threads: pool.current_num_threads(),
             planned,
+            waited_s,
         };
         leader.send_with_tag(&serde_json::to_vec(&ask)?[..], TAG_ASK);
+        let asked = Instant::now();
         let (bytes, _) = leader.receive_vec_with_tag::<u8>(TAG_UNIT);
+        waited_s = asked.elapsed().as_secs_f64();
         let unit: Vec<usize> = serde_json::from_slice(&bytes).context("a unit from rank 0")?;
         if unit.is_empty() {
             return Ok(());

@@ -1,0 +1,205 @@
+//! Benchmark of sweeps over MPI ranks (issue 11): the speed-up of 2 ranks over 1 (one
+//! thread a rank, so the ranks are the parallelism) on the small grid of tests/sweeps.rs
+//! made longer, and the scheduling overhead per work unit on a sweep of cheap units (5-min
+//! observations, every simulation its own unit): the time a rank waits from asking for a
+//! unit to having it (MPI round trip plus rank 0's polling), and the wall-clock cost of the
+//! MPI path against one process.
+//!
+//! `cargo bench --features mpi --bench sweep_mpi` (needs Open MPI's `mpirun`);
+//! `ARIS_BENCH_HOURS` (default 2) sets the observation length of the speed-up grid. Figures,
+//! not assertions: these machines are shared and noisy.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+/// The small grid of tests/sweeps.rs (32 simulations, 4 reuse groups), `HOURS` long.
+const SMALL: &str = r#"
+[sweep]
+name = "small"
+position_angles = 2
+seeds = [7]
+
+[config]
+observation.duration = "HOURS h"
+
+[[axis]]
+name = "band"
+[[axis.level]]
+label = "8.4 GHz"
+value = 8.4
+presets = ["8ghz"]
+[[axis.level]]
+label = "43 GHz"
+value = 43.0
+
+[[axis]]
+name = "troposphere"
+[[axis.level]]
+label = "good"
+value = 1.0
+set = { "troposphere.c_w" = 1.0 }
+[[axis.level]]
+label = "poor"
+value = 4.0
+set = { "troposphere.c_w" = 4.0 }
+
+[[axis]]
+name = "separation"
+key = "sources.separation"
+values = ["1 deg", "4 deg"]
+
+[[axis]]
+name = "ODDA"
+key = "space.odda"
+values = ["2 cm", "32 cm"]
+"#;
+
+/// What one run took.
+struct Took {
+    /// Wall clock of the whole command (MPI start-up included), s.
+    wall_s: f64,
+    /// timing.json.
+    timing: serde_json::Value,
+}
+
+fn die(what: &str) -> ! {
+    eprintln!("sweep_mpi: {what}");
+    std::process::exit(1)
+}
+
+/// Run `aris sweep --quiet --threads <threads> --config <file> <extra>` under `mpirun -n
+/// <ranks>`, or directly with no ranks.
+fn sweep(file: &Path, ranks: Option<usize>, threads: usize, extra: &[&str]) -> Took {
+    let dir = std::env::temp_dir().join(format!(
+        "aris-bench-mpi-{}-{}",
+        std::process::id(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos())
+    ));
+    let aris = env!("CARGO_BIN_EXE_aris");
+    let mut cmd = match ranks {
+        Some(n) => {
+            let mut c = Command::new("mpirun");
+            c.args(["-n", &n.to_string(), "--oversubscribe", "--bind-to", "none"])
+                .arg(aris)
+                .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+                .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+            c
+        }
+        None => Command::new(aris),
+    };
+    cmd.args([
+        "sweep",
+        "--quiet",
+        "--threads",
+        &threads.to_string(),
+        "--config",
+    ])
+    .arg(file)
+    .arg("--out")
+    .arg(&dir)
+    .args(extra);
+    let t = Instant::now();
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| die(&format!("{cmd:?}: {e}")));
+    let wall_s = t.elapsed().as_secs_f64();
+    if !out.status.success() {
+        die(&format!(
+            "{cmd:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let timing = std::fs::read_to_string(dir.join("timing.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_else(|| die("no timing.json"));
+    let _ = std::fs::remove_dir_all(&dir);
+    Took { wall_s, timing }
+}
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let f = std::env::temp_dir().join(format!("aris-bench-mpi-{}-{name}", std::process::id()));
+    std::fs::write(&f, text).unwrap_or_else(|e| die(&format!("{}: {e}", f.display())));
+    f
+}
+
+fn f(v: &serde_json::Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or(f64::NAN)
+}
+
+fn main() {
+    if !Command::new("mpirun")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+    {
+        die("needs Open MPI's mpirun (apt-get install openmpi-bin libopenmpi-dev)");
+    }
+    let hours: f64 = std::env::var("ARIS_BENCH_HOURS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2.0);
+    let small = write("small.toml", &SMALL.replace("HOURS", &hours.to_string()));
+    println!("small grid ({hours} h, 32 simulations in 4 units), one thread a rank:");
+    let one = sweep(&small, None, 1, &[]);
+    println!(
+        "  one process, 1 thread:  {:6.2} s",
+        f(&one.timing, "wall_s")
+    );
+    let two_threads = sweep(&small, None, 2, &[]);
+    println!(
+        "  one process, 2 threads: {:6.2} s",
+        f(&two_threads.timing, "wall_s")
+    );
+    let r1 = sweep(&small, Some(1), 1, &[]);
+    let r2 = sweep(&small, Some(2), 1, &[]);
+    for (n, r) in [(1, &r1), (2, &r2)] {
+        println!(
+            "  mpirun -n {n}:            {:6.2} s sweep, {:6.2} s with MPI start-up",
+            f(&r.timing, "wall_s"),
+            r.wall_s
+        );
+    }
+    println!(
+        "  speed-up of 2 ranks over 1: {:.2} (sweep), {:.2} (with start-up); 2 threads over 1 in one process: {:.2}",
+        f(&r1.timing, "wall_s") / f(&r2.timing, "wall_s"),
+        r1.wall_s / r2.wall_s,
+        f(&one.timing, "wall_s") / f(&two_threads.timing, "wall_s")
+    );
+
+    // Cheap units: 40 five-minute simulations, each planned alone.
+    let seps: Vec<String> = (0..40)
+        .map(|i| format!("\"{:.2} deg\"", 1.0 + 0.05 * i as f64))
+        .collect();
+    let cheap = write(
+        "cheap.toml",
+        &format!(
+            "[sweep]\nname = \"cheap\"\nposition_angles = 1\nseeds = [1]\n\n[config]\nobservation.duration = \"5 min\"\n\n[[axis]]\nname = \"separation\"\nkey = \"sources.separation\"\nvalues = [{}]\n",
+            seps.join(", ")
+        ),
+    );
+    println!("cheap units (40 simulations of 5 min, --no-reuse: 40 units):");
+    let local = sweep(&cheap, None, 1, &["--no-reuse"]);
+    let per_unit = f(&local.timing, "wall_s") / 40.0;
+    println!(
+        "  one process, 1 thread: {:.2} s = {:.1} ms a unit",
+        f(&local.timing, "wall_s"),
+        per_unit * 1e3
+    );
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    for n in [1, 2, 3] {
+        let r = sweep(&cheap, Some(n), 1, &["--no-reuse"]);
+        let busy = n.min(cores) as f64;
+        let units = f(&r.timing, "units");
+        let wall = f(&r.timing, "wall_s");
+        println!(
+            "  mpirun -n {n}: {wall:.2} s sweep ({:.2} s with start-up); waiting for a unit {:.3} ms on average; {:+.2} ms a unit of wall x busy cores over the one-process cost",
+            r.wall_s,
+            f(&r.timing, "waited_for_units_s") / units * 1e3,
+            (wall * busy / units - per_unit) * 1e3
+        );
+    }
+}
