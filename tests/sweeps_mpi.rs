@@ -236,6 +236,18 @@ fn one_two_and_three_ranks_write_the_one_process_files() {
         assert_eq!(timing["threads"], ranks, "one thread a rank: {timing}");
         assert_eq!(timing["planned_arrays"], 4, "{timing}");
         assert_eq!(timing["simulated"], 32, "{timing}");
+        // Every rank asks at the start and 4 units go round: each rank normally runs at
+        // least one (asserted for two, so that a rank slow to start cannot fail the test).
+        let per_rank: Vec<u64> = timing["units_per_rank"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|u| u.as_u64().unwrap())
+            .collect();
+        assert_eq!(per_rank.len(), ranks, "{timing}");
+        assert_eq!(per_rank.iter().sum::<u64>(), 4, "{timing}");
+        let busy = per_rank.iter().filter(|&&u| u > 0).count();
+        assert!(busy >= ranks.min(2), "{timing}");
     }
 }
 

@@ -104,6 +104,8 @@ pub struct RunStats {
     pub ranks: usize,
     /// Work units run (reuse groups, or single simulations without reuse).
     pub units: usize,
+    /// Work units run by each rank.
+    pub units_per_rank: Vec<usize>,
     /// Seconds the ranks spent, in all, waiting to be handed their next unit (the
     /// scheduling overhead; 0 on one machine).
     pub waited_s: f64,
@@ -572,7 +574,8 @@ impl Journal {
             wall_s: self.t0.elapsed().as_secs_f64(),
             threads: spread.threads,
             ranks: spread.ranks,
-            units: spread.units,
+            units: spread.units_per_rank.iter().sum(),
+            units_per_rank: spread.units_per_rank,
             waited_s: spread.waited_s,
             failed: self.failures,
         };
@@ -581,7 +584,7 @@ impl Journal {
 }
 
 /// How a run was spread over processes, for its [`RunStats`].
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Spread {
     /// Arrays planned.
     pub planned_arrays: usize,
@@ -589,8 +592,8 @@ pub struct Spread {
     pub threads: usize,
     /// MPI ranks (1 on one machine).
     pub ranks: usize,
-    /// Work units run.
-    pub units: usize,
+    /// Work units run by each rank.
+    pub units_per_rank: Vec<usize>,
     /// Seconds the ranks spent, in all, waiting to be handed their next unit.
     pub waited_s: f64,
 }
@@ -627,7 +630,7 @@ pub fn run(
         planned_arrays: planned,
         threads,
         ranks: 1,
-        units: units.len(),
+        units_per_rank: vec![units.len()],
         waited_s: 0.0,
     }))
 }

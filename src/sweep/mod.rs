@@ -171,6 +171,7 @@ pub fn finish_folder(
         "threads": stats.threads,
         "ranks": stats.ranks,
         "units": stats.units,
+        "units_per_rank": stats.units_per_rank,
         "waited_for_units_s": stats.waited_s,
         "simulations_per_second_per_core": stats.simulated as f64 / stats.wall_s / stats.threads as f64,
     });

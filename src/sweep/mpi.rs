@@ -163,7 +163,7 @@ pub fn lead(
     let mut to_local = Some(to_local);
     let mut spread = exec::Spread {
         ranks: ranks.size(),
-        units: queue.len(),
+        units_per_rank: vec![0; ranks.size()],
         ..exec::Spread::default()
     };
     let mut stopped = 0;
@@ -231,6 +231,7 @@ pub fn lead(
                     spread.waited_s += ask.waited_s;
                     let unit = queue.pop_front();
                     if let Some(u) = &unit {
+                        spread.units_per_rank[rank] += 1;
                         journal.started(format!(
                             "rank {rank}: {}",
                             grid.describe(grid.sim(u[0]).point)
