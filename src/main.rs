@@ -1044,7 +1044,15 @@ fn sweep_mpi(a: &SweepArgs) -> ExitCode {
             return code;
         }
     };
-    let (records, stats) = match sweep::mpi::lead(&ranks, &dir, &grid, &sweep_options(a)) {
+    let work = match sweep::mpi::Work::new(&dir, &grid, &sweep_options(a)) {
+        Ok(w) => w,
+        Err(e) => {
+            ranks.dismiss();
+            eprintln!("aris: {e:#}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let (records, stats) = match sweep::mpi::lead(&ranks, work) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("aris (rank 0): {e:#}");

@@ -140,24 +140,45 @@ const POLL_MIN: Duration = Duration::from_micros(50);
 /// The longest wait between polls.
 const POLL_MAX: Duration = Duration::from_millis(1);
 
-/// Rank 0: run what is missing in the sweep folder `dir` over every rank (see the module
-/// overview). Returns every result and what the run did; an error only when the run itself
-/// broke (then the caller should [`Ranks::abort`]: other ranks may be waiting).
-pub fn lead(
-    ranks: &Ranks,
-    dir: &Path,
-    grid: &Grid,
-    opts: &RunOptions,
-) -> Result<(BTreeMap<usize, SimRecord>, RunStats)> {
+/// Rank 0's work before any MPI message: the sweep folder's missing simulations as work
+/// units, the journal their results go to, and rank 0's own worker threads.
+pub struct Work<'a> {
+    grid: &'a Grid,
+    journal: Journal,
+    queue: VecDeque<Vec<usize>>,
+    pool: rayon::ThreadPool,
+}
+
+impl<'a> Work<'a> {
+    /// Read what is done in the sweep folder `dir` and plan the rest (an error here is the
+    /// folder's, and no other rank has been told anything yet: [`Ranks::dismiss`] them).
+    pub fn new(dir: &Path, grid: &'a Grid, opts: &RunOptions) -> Result<Work<'a>> {
+        let journal = Journal::open(grid, dir, opts.progress)?;
+        let queue = exec::plan_units(grid, &journal.todo(grid, opts.limit), opts.reuse)?.into();
+        Ok(Work {
+            grid,
+            journal,
+            queue,
+            pool: exec::thread_pool(opts.threads)?,
+        })
+    }
+}
+
+/// Rank 0: run `work` over every rank (see the module overview). Returns every result and
+/// what the run did; an error only when the run itself broke (then the caller should
+/// [`Ranks::abort`]: other ranks may be waiting).
+pub fn lead(ranks: &Ranks, work: Work) -> Result<(BTreeMap<usize, SimRecord>, RunStats)> {
+    let Work {
+        grid,
+        mut journal,
+        mut queue,
+        pool,
+    } = work;
     let setup = Setup {
         origin: grid.origin.clone(),
         text: grid.text.clone(),
     };
     broadcast(&ranks.world, Some(serde_json::to_vec(&setup)?));
-    let mut journal = Journal::open(grid, dir, opts.progress)?;
-    let mut queue: VecDeque<Vec<usize>> =
-        exec::plan_units(grid, &journal.todo(grid, opts.limit), opts.reuse)?.into();
-    let pool = exec::thread_pool(opts.threads)?;
     let (to_local, local_units) = crossbeam_channel::unbounded::<Vec<usize>>();
     let (local_events, from_local) = crossbeam_channel::unbounded::<Event>();
     let mut to_local = Some(to_local);
