@@ -61,6 +61,9 @@ const COMPARED: [&str; 3] = ["results.json", "points.csv", "simulations.csv"];
 /// An MPI job that has not ended by then has hung.
 const JOB_TIMEOUT: Duration = Duration::from_secs(600);
 
+/// The MPI build (every dependency, the first time) that has not ended by then has hung.
+const BUILD_TIMEOUT: Duration = Duration::from_secs(1800);
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("aris-mpi-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -78,8 +81,8 @@ fn small_toml() -> &'static Path {
     })
 }
 
-/// Run to the end (or fail the test after [`JOB_TIMEOUT`]).
-fn run(mut cmd: Command) -> Output {
+/// Run to the end (or fail the test after `timeout`).
+fn run_for(mut cmd: Command, timeout: Duration) -> Output {
     let what = format!("{cmd:?}");
     let mut child = cmd
         .stdin(Stdio::null())
@@ -89,13 +92,18 @@ fn run(mut cmd: Command) -> Output {
         .unwrap_or_else(|e| panic!("{what}: {e}"));
     let t0 = Instant::now();
     while child.try_wait().unwrap().is_none() {
-        if t0.elapsed() > JOB_TIMEOUT {
+        if t0.elapsed() > timeout {
             let _ = child.kill();
-            panic!("{what} did not end in {JOB_TIMEOUT:?}");
+            panic!("{what} did not end in {timeout:?}");
         }
         std::thread::sleep(Duration::from_millis(50));
     }
     child.wait_with_output().unwrap()
+}
+
+/// Run an aris command to the end (or fail the test after [`JOB_TIMEOUT`]).
+fn run(cmd: Command) -> Output {
+    run_for(cmd, JOB_TIMEOUT)
 }
 
 /// The one-process sweep (the build without MPI), made once.
@@ -114,14 +122,13 @@ fn reference() -> &'static Path {
     })
 }
 
-/// Whether a program runs (`<name> --version`).
-fn found(program: &str) -> bool {
-    Command::new(program)
-        .arg("--version")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
+/// What `<program> --version` prints first, if it runs.
+fn version(program: &str) -> Option<String> {
+    let o = Command::new(program).arg("--version").output().ok()?;
+    let text = String::from_utf8_lossy(&o.stdout);
+    o.status
+        .success()
+        .then(|| text.lines().next().unwrap_or_default().to_string())
 }
 
 /// `aris` built with `--features mpi` (once per test binary), or None (with a message)
@@ -129,13 +136,17 @@ fn found(program: &str) -> bool {
 fn mpi_aris() -> Option<&'static Path> {
     static BIN: OnceLock<Option<PathBuf>> = OnceLock::new();
     BIN.get_or_init(|| {
-        if !(found("mpirun") && found("mpicc")) {
+        // The tests drive Open MPI's mpirun (its --oversubscribe, root variables).
+        let mpirun = version("mpirun");
+        if !(mpirun.as_ref().is_some_and(|v| v.contains("Open MPI")) && version("mpicc").is_some())
+        {
+            let found = mpirun.unwrap_or_else(|| "no mpirun".into());
             assert!(
                 std::env::var_os("CI").is_none(),
-                "CI is set but Open MPI is not installed (no mpirun or mpicc): .ci/run installs it"
+                "CI is set but Open MPI is not installed (found: {found}): .ci/run installs it"
             );
             eprintln!(
-                "skipped: MPI sweeps need Open MPI (mpirun, mpicc) and libclang; on Debian: apt-get install openmpi-bin libopenmpi-dev libclang-dev"
+                "skipped: MPI sweeps need Open MPI (mpirun, mpicc) and libclang (found: {found}); on Debian: apt-get install openmpi-bin libopenmpi-dev libclang-dev"
             );
             return None;
         }
@@ -150,7 +161,7 @@ fn mpi_aris() -> Option<&'static Path> {
         cmd.args(["build", "--release", "--features", "mpi", "--bin", "aris"])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .env("CARGO_TARGET_DIR", &target);
-        let o = run(cmd);
+        let o = run_for(cmd, BUILD_TIMEOUT);
         assert!(
             o.status.success(),
             "building aris with MPI: {}",

@@ -66,7 +66,8 @@ pub struct SimRecord {
 /// How to run.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
-    /// Worker threads (None: RAYON_NUM_THREADS or every core).
+    /// Worker threads, of each rank under MPI (None: RAYON_NUM_THREADS or every core it
+    /// may use).
     pub threads: Option<usize>,
     /// Draw a progress bar.
     pub progress: bool,
