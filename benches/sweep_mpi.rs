@@ -59,8 +59,37 @@ values = ["2 cm", "32 cm"]
 struct Took {
     /// Wall clock of the whole command (MPI start-up included), s.
     wall_s: f64,
+    /// CPU time of the command and every process it started (user + system), s: unlike
+    /// the wall clock, next to blind to other loads on the machine.
+    cpu_s: f64,
     /// timing.json.
     timing: serde_json::Value,
+}
+
+/// User + system CPU seconds of the children waited for so far (/proc/self/stat fields
+/// cutime and cstime, in clock ticks), or NaN where unreadable.
+fn children_cpu_s(tick_hz: f64) -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which may hold spaces) start at field 3.
+    let after = stat.rsplit_once(')').map_or("", |(_, a)| a);
+    let fields: Vec<f64> = after
+        .split_whitespace()
+        .map(|f| f.parse().unwrap_or(f64::NAN))
+        .collect();
+    match (fields.get(16 - 3), fields.get(17 - 3)) {
+        (Some(u), Some(s)) => (u + s) / tick_hz,
+        _ => f64::NAN,
+    }
+}
+
+/// Clock ticks per second (`getconf CLK_TCK`; 100 on Linux).
+fn tick_hz() -> f64 {
+    Command::new("getconf")
+        .arg("CLK_TCK")
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8_lossy(&o.stdout).trim().parse().ok())
+        .unwrap_or(100.0)
 }
 
 fn die(what: &str) -> ! {
@@ -101,11 +130,14 @@ fn sweep(file: &Path, ranks: Option<usize>, threads: usize, extra: &[&str]) -> T
     .arg("--out")
     .arg(&dir)
     .args(extra);
+    let hz = tick_hz();
+    let cpu0 = children_cpu_s(hz);
     let t = Instant::now();
     let out = cmd
         .output()
         .unwrap_or_else(|e| die(&format!("{cmd:?}: {e}")));
     let wall_s = t.elapsed().as_secs_f64();
+    let cpu_s = children_cpu_s(hz) - cpu0;
     if !out.status.success() {
         die(&format!(
             "{cmd:?}: {}",
@@ -117,7 +149,11 @@ fn sweep(file: &Path, ranks: Option<usize>, threads: usize, extra: &[&str]) -> T
         .and_then(|t| serde_json::from_str(&t).ok())
         .unwrap_or_else(|| die("no timing.json"));
     let _ = std::fs::remove_dir_all(&dir);
-    Took { wall_s, timing }
+    Took {
+        wall_s,
+        cpu_s,
+        timing,
+    }
 }
 
 fn write(name: &str, text: &str) -> PathBuf {
@@ -146,21 +182,24 @@ fn main() {
     println!("small grid ({hours} h, 32 simulations in 4 units), one thread a rank:");
     let one = sweep(&small, None, 1, &[]);
     println!(
-        "  one process, 1 thread:  {:6.2} s",
-        f(&one.timing, "wall_s")
+        "  one process, 1 thread:  {:6.2} s, {:6.2} s CPU",
+        f(&one.timing, "wall_s"),
+        one.cpu_s
     );
     let two_threads = sweep(&small, None, 2, &[]);
     println!(
-        "  one process, 2 threads: {:6.2} s",
-        f(&two_threads.timing, "wall_s")
+        "  one process, 2 threads: {:6.2} s, {:6.2} s CPU",
+        f(&two_threads.timing, "wall_s"),
+        two_threads.cpu_s
     );
     let r1 = sweep(&small, Some(1), 1, &[]);
     let r2 = sweep(&small, Some(2), 1, &[]);
     for (n, r) in [(1, &r1), (2, &r2)] {
         println!(
-            "  mpirun -n {n}:            {:6.2} s sweep, {:6.2} s with MPI start-up",
+            "  mpirun -n {n}:            {:6.2} s sweep, {:6.2} s with MPI start-up, {:6.2} s CPU",
             f(&r.timing, "wall_s"),
-            r.wall_s
+            r.wall_s,
+            r.cpu_s
         );
     }
     println!(
@@ -185,21 +224,21 @@ fn main() {
     let local = sweep(&cheap, None, 1, &["--no-reuse"]);
     let per_unit = f(&local.timing, "wall_s") / 40.0;
     println!(
-        "  one process, 1 thread: {:.2} s = {:.1} ms a unit",
+        "  one process, 1 thread: {:.2} s = {:.1} ms a unit; {:.2} s CPU",
         f(&local.timing, "wall_s"),
-        per_unit * 1e3
+        per_unit * 1e3,
+        local.cpu_s
     );
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     for n in [1, 2, 3] {
         let r = sweep(&cheap, Some(n), 1, &["--no-reuse"]);
-        let busy = n.min(cores) as f64;
         let units = f(&r.timing, "units");
-        let wall = f(&r.timing, "wall_s");
         println!(
-            "  mpirun -n {n}: {wall:.2} s sweep ({:.2} s with start-up); waiting for a unit {:.3} ms on average; {:+.2} ms a unit of wall x busy cores over the one-process cost",
+            "  mpirun -n {n}: {:.2} s sweep ({:.2} s with start-up), {:.2} s CPU: {:+.1} ms CPU a unit over one process (MPI start-up included); a rank waited {:.3} ms for a unit on average",
+            f(&r.timing, "wall_s"),
             r.wall_s,
+            r.cpu_s,
+            (r.cpu_s - local.cpu_s) / units * 1e3,
             f(&r.timing, "waited_for_units_s") / units * 1e3,
-            (wall * busy / units - per_unit) * 1e3
         );
     }
 }

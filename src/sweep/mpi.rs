@@ -134,11 +134,14 @@ enum Event {
 }
 
 /// How long the leader waits (for its own worker) between polls of the other ranks when
-/// nothing arrived: from 50 us, doubling to 1 ms, so an idle leader costs next to nothing
-/// and a rank asking for work waits at most about a millisecond for the poll.
+/// nothing arrived, and a rank between polls for its next unit: from 50 us, doubling, so
+/// waiting costs next to no CPU.
 const POLL_MIN: Duration = Duration::from_micros(50);
-/// The longest wait between polls.
+/// The leader's longest wait between polls (it waits the whole sweep long): a request for
+/// work is seen within about a millisecond.
 const POLL_MAX: Duration = Duration::from_millis(1);
+/// A rank's longest wait between polls for its next unit (it waits only that long).
+const WAIT_MAX: Duration = Duration::from_micros(250);
 
 /// Rank 0's work before any MPI message: the sweep folder's missing simulations as work
 /// units, the journal their results go to, and rank 0's own worker threads.
@@ -299,6 +302,20 @@ fn receive(world: &SimpleCommunicator) -> Result<Option<(usize, Event)>> {
     Ok(Some((rank as usize, event)))
 }
 
+/// The next message with `tag` from `from`, polled for (sleeping 50 to 250 us between
+/// polls) rather than waited for in MPI, whose blocking receive keeps a core busy: on a node
+/// with more ranks than cores that core is the one the others need.
+fn wait_for(from: &mpi::topology::Process, tag: mpi::Tag) -> Vec<u8> {
+    let mut pause = POLL_MIN;
+    loop {
+        if let Some(probed) = from.immediate_matched_probe_with_tag(tag) {
+            return probed.matched_receive_vec::<u8>().0;
+        }
+        std::thread::sleep(pause);
+        pause = (pause * 2).min(WAIT_MAX);
+    }
+}
+
 /// Every rank but 0: run the units rank 0 hands out, on `threads` worker threads (None:
 /// RAYON_NUM_THREADS or every core), until it says stop.
 pub fn follow(ranks: &Ranks, threads: Option<usize>) -> Result<()> {
@@ -319,7 +336,7 @@ pub fn follow(ranks: &Ranks, threads: Option<usize>) -> Result<()> {
         };
         leader.send_with_tag(&serde_json::to_vec(&ask)?[..], TAG_ASK);
         let asked = Instant::now();
-        let (bytes, _) = leader.receive_vec_with_tag::<u8>(TAG_UNIT);
+        let bytes = wait_for(&leader, TAG_UNIT);
         waited_s = asked.elapsed().as_secs_f64();
         let unit: Vec<usize> = serde_json::from_slice(&bytes).context("a unit from rank 0")?;
         if unit.is_empty() {
