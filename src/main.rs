@@ -330,7 +330,8 @@ enum Command {
         out: PathBuf,
     },
     /// Run a grid of simulations (the paper's figures 4-9 to 4-16, or a sweep file of your own)
-    /// on every core; results are appended as they finish, so an interrupted sweep resumes.
+    /// on every core, or over the ranks of `mpirun -n N aris sweep ...` in a build with
+    /// `--features mpi`; results are appended as they finish, so an interrupted sweep resumes.
     Sweep {
         /// A built-in sweep (fig4-9, fig4-10, fig4-11, fig4-12, fig4-13, fig4-14, fig4-15,
         /// fig4-16; `aris sweep --list`).
@@ -345,7 +346,8 @@ enum Command {
         /// Continue the sweep in this folder.
         #[arg(long, value_name = "DIR")]
         resume: Option<PathBuf>,
-        /// Worker threads (default: RAYON_NUM_THREADS or every core).
+        /// Worker threads, of each rank under MPI (default: RAYON_NUM_THREADS or every core
+        /// the process may use).
         #[arg(long)]
         threads: Option<usize>,
         /// Plan every simulation afresh instead of sharing planning across points.

@@ -1,6 +1,12 @@
 //! Running a sweep: every simulation on every core (rayon), planning shared where it is
 //! exactly equivalent, each result appended to `simulations.jsonl` as it finishes.
 //!
+//! The simulations still to run are grouped into work units ([`plan_units`]: those sharing
+//! one planned array); [`run_unit`] runs one on the current thread pool and hands each
+//! [`Outcome`] (a [`SimRecord`], or a [`SimFailure`]: a failed simulation does not stop the
+//! others) to a sink; a [`Journal`] takes the outcomes into the sweep folder. [`run`] does
+//! all three on this machine; `super::mpi` spreads the units over MPI ranks.
+//!
 //! Reuse across points (the paper's: the same screens across frequency, ODDA and C_w).
 //! Simulations whose array configurations differ only in
 //! - the SEFDs and zenith opacities (the band's radiometry: the troposphere and the geometric
