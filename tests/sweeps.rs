@@ -1,6 +1,7 @@
 //! Sweeps (issue 8): deterministic whatever the thread count, resumable, sharing planning
-//! only where it equals planning each simulation, the fit of section 4.3, and errors a user
-//! can act on (exit code 2, naming the file, line and key).
+//! only where it equals planning each simulation, the fit of section 4.3, errors a user can
+//! act on (exit code 2, naming the file, line and key), and a failed simulation that stops
+//! none of the others (issue 11; over MPI ranks: tests/sweeps_mpi.rs).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -196,6 +197,42 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
     }
     // The damaged line is gone, every simulation is there once.
     assert_eq!(read(&part, sweep::exec::RESULTS_LINES).lines().count(), 32);
+}
+
+#[test]
+fn a_failed_simulation_is_reported_the_others_kept_and_resume_reruns_it() {
+    let (whole, _) = run_small(SMALL, "unfailed", &RunOptions::default());
+    let spec = scratch("failing-spec");
+    std::fs::create_dir_all(&spec).unwrap();
+    std::fs::write(spec.join("small.toml"), SMALL).unwrap();
+    let dir = scratch("failing");
+    let o = Command::new(env!("CARGO_BIN_EXE_aris"))
+        .args(["sweep", "--quiet", "--config"])
+        .arg(spec.join("small.toml"))
+        .arg("--out")
+        .arg(&dir)
+        .env("ARIS_TEST_SWEEP_FAULT", "fail:3")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    for needle in [
+        "1 of 32 simulations failed",
+        "simulation 3 (band = 8.4 GHz, troposphere = good, separation = 1 deg, ODDA = 32 cm): injected failure",
+        "--resume",
+    ] {
+        assert!(err.contains(needle), "stderr lacks {needle:?}: {err}");
+    }
+    // The other 31 went on and are kept; nothing is complete yet.
+    assert_eq!(read(&dir, sweep::exec::RESULTS_LINES).lines().count(), 31);
+    assert!(!dir.join("results.json").exists());
+    let grid = sweep::load_folder(&dir).unwrap();
+    let (s, complete) = sweep::run_folder(&dir, &grid, &RunOptions::default()).unwrap();
+    assert!(complete);
+    assert_eq!((s.resumed, s.simulated, s.planned_arrays), (31, 1, 1));
+    for f in ["results.json", "points.csv", "simulations.csv"] {
+        assert_eq!(read(&whole, f), read(&dir, f), "{f}: resumed differs");
+    }
 }
 
 #[test]
