@@ -1,13 +1,13 @@
 //! One sweep over the ranks of an MPI job (`--features mpi`; `mpirun -n N aris sweep ...`).
 //!
-//! Rank 0 leads: it opens (or creates) the sweep folder, broadcasts the sweep file, groups the
-//! missing simulations into work units ([`exec::plan_units`]: one reuse group, sharing one
-//! planned array, a unit) and hands them out one at a time to whichever rank asks for work,
-//! itself included (a thread of rank 0 computes units too). A rank asks again as soon as its
-//! unit is done, so fast and slow ranks, and large and small units, keep every rank busy
-//! until the queue is empty. Each simulation's outcome is sent to rank 0 as it finishes;
-//! rank 0 appends results to `simulations.jsonl` as they arrive and ends with the same
-//! files as a one-machine sweep ([`super::finish_folder`]).
+//! Rank 0 leads: it reads what is done in the sweep folder and groups the missing simulations
+//! into work units ([`Work`], [`exec::plan_units`]: one reuse group, sharing one planned
+//! array, a unit), broadcasts the sweep file, and hands the units out one at a time to
+//! whichever rank asks for work, itself included (a thread of rank 0 computes units too). A
+//! rank asks again as soon as its unit is done, so fast and slow ranks, and large and small
+//! units, keep every rank busy until the queue is empty. Each simulation's outcome is sent
+//! to rank 0 as it finishes; rank 0 appends results to `simulations.jsonl` as they arrive and
+//! ends with the same files as a one-machine sweep ([`super::finish_folder`]).
 //!
 //! The files are byte-identical whatever the number of ranks: the seeds depend only on the
 //! sweep seed and the point, a unit runs whole on one rank (its array planned for its first
@@ -18,12 +18,12 @@
 //! Messages (point to point on the world communicator, JSON bytes; MPI keeps the order of
 //! the messages from one rank, so a rank's outcomes always arrive before its next request):
 //!
-//! | tag           | from -> to  | payload                                            |
-//! |---------------|-------------|----------------------------------------------------|
-//! | (broadcast)   | 0 -> all    | [`Setup`]: the sweep file; empty: nothing to do    |
-//! | [`TAG_ASK`]     | rank -> 0   | [`Ask`]: ready for a unit (after each unit)      |
-//! | [`TAG_UNIT`]    | 0 -> rank   | the unit's simulation indices; empty: stop       |
-//! | [`TAG_OUTCOME`] | rank -> 0   | one [`Outcome`]                                  |
+//! | tag             | from -> to | payload                                         |
+//! |-----------------|------------|-------------------------------------------------|
+//! | (broadcast)     | 0 -> all   | [`Setup`]: the sweep file; empty: nothing to do |
+//! | [`TAG_ASK`]     | rank -> 0  | [`Ask`]: ready for a unit (after each unit)     |
+//! | [`TAG_UNIT`]    | 0 -> rank  | the unit's simulation indices; empty: stop      |
+//! | [`TAG_OUTCOME`] | rank -> 0  | one [`Outcome`]                                 |
 //!
 //! A simulation that fails on a rank is an outcome like a result: rank 0 reports it with the
 //! rank, the other units go on, and the sweep ends with [`exec::SweepFailed`]. A rank that
