@@ -38,7 +38,7 @@ pub struct ScreenSeries {
 }
 
 /// Overlapping Allan deviation of a phase-like series `x` (here a delay, s) sampled every
-/// `tau0`: sigma_y^2(m tau0) = < (x[i+2m] - 2 x[i+m] + x[i])^2 > / (2 (m tau0)^2)
+/// `tau0`: `sigma_y^2(m tau0) = < (x[i+2m] - 2 x[i+m] + x[i])^2 > / (2 (m tau0)^2)`
 /// (IEEE Std 1139; Riley, NIST SP 1065, eq 10).
 pub fn overlapping_allan(x: &[f64], tau0: f64, m: usize) -> Option<f64> {
     if m == 0 || x.len() < 2 * m + 1 {
@@ -52,7 +52,7 @@ pub fn overlapping_allan(x: &[f64], tau0: f64, m: usize) -> Option<f64> {
     Some((sum / (2.0 * n as f64 * tau * tau)).sqrt())
 }
 
-/// Temporal structure function < (x[i+m] - x[i])^2 > of a series.
+/// Temporal structure function `< (x[i+m] - x[i])^2 >` of a series.
 pub fn structure_function(x: &[f64], m: usize) -> Option<f64> {
     if m == 0 || x.len() <= m {
         return None;

@@ -91,7 +91,7 @@ impl fmt::Display for QuantityError {
     }
 }
 
-/// Parse "<number> <unit>" (the space is optional) into SI units.
+/// Parse `"<number> <unit>"` (the space is optional) into SI units.
 pub fn parse(text: &str, dimension: Dimension) -> Result<f64, QuantityError> {
     let err = |reason| QuantityError {
         text: text.to_string(),

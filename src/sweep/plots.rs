@@ -59,7 +59,7 @@ fn optional_axis(r: &SweepResults, name: &Option<String>) -> Result<Option<usize
     name.as_deref().map(|n| axis_index(r, n)).transpose()
 }
 
-/// Segments of the `level` contour of `z` (grid z[j][i] at x[i], y[j]) by marching squares.
+/// Segments of the `level` contour of `z` (grid `z[j][i]` at `x[i]`, `y[j]`) by marching squares.
 pub fn contour_segments(x: &[f64], y: &[f64], z: &[Vec<f64>], level: f64) -> Vec<[(f64, f64); 2]> {
     let mut out = Vec::new();
     for j in 0..y.len().saturating_sub(1) {
