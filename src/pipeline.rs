@@ -194,6 +194,11 @@ pub struct ReferenceImage {
     pub image: ImageProducts,
     /// Where the calibrator's a priori position error moves the target's image, rad.
     pub expected_shift_rad: (f64, f64),
+    /// Usable phase-referenced target fringes (imaged on the baselines asked for or not).
+    pub fringes: u64,
+    /// Those a secondary-calibrator solution corrected; the others had no accepted
+    /// solution within reach and are as in ordinary referencing.
+    pub corrected_fringes: u64,
 }
 
 /// The array configuration for the stations crate.

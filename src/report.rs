@@ -158,6 +158,9 @@ pub struct Summary<'a> {
     /// on the same sky and atmosphere (the comparison of section 5.1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub image_calibrator_only: Option<ImageSummary>,
+    /// Bigradient runs: (usable target fringes, those a secondary solution corrected).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bigradient_corrected_fringes: Option<[u64; 2]>,
     /// Target fringes left uncalibrated (no calibrator scan on one side).
     pub uncalibrated_target_fringes: u64,
     /// Wall-clock seconds.
@@ -213,6 +216,10 @@ pub fn summary<'a>(s: &Settings, r: &'a RunResult) -> Summary<'a> {
             .primary_only
             .as_ref()
             .map(|p| image_summary(s, &p.image, p.expected_shift_rad)),
+        bigradient_corrected_fringes: r
+            .primary_only
+            .as_ref()
+            .map(|p| [p.fringes, p.corrected_fringes]),
         uncalibrated_target_fringes: r.uncalibrated,
         timing_s: &r.timing,
     }
@@ -382,6 +389,14 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
         r.expected_shift_rad.1 * UAS
     );
     if let Some(p) = &sum.image_calibrator_only {
+        if let Some([n, corrected]) = sum.bigradient_corrected_fringes {
+            let _ = writeln!(
+                out,
+                "\n  secondary solutions corrected {corrected} of {n} target fringes ({:.1} %; the others had none of SNR >= {} within reach)",
+                100.0 * corrected as f64 / n.max(1) as f64,
+                s.bigradient.as_ref().map_or(0.0, |b| b.min_snr)
+            );
+        }
         let _ = writeln!(
             out,
             "\n  the same target fringes referenced to the calibrator alone (ordinary phase referencing):"

@@ -394,6 +394,8 @@ pub struct ImagingTap {
     imager: Imager,
     /// Bigradient runs: the imager of the target referenced to the calibrator alone.
     primary_only: Option<Imager>,
+    /// Bigradient runs: usable target fringes, and those a secondary solution corrected.
+    bigradient_fringes: (u64, u64),
     space: Vec<bool>,
     space_only: bool,
     nu0: f64,
@@ -423,6 +425,7 @@ impl ImagingTap {
         };
         Ok(ImagingTap {
             primary_only,
+            bigradient_fringes: (0, 0),
             referenced: keep.then(|| exchange::VisibilitySet::new(s.channels)),
             stats: true,
             after: BTreeMap::new(),
@@ -475,6 +478,13 @@ impl ImagingTap {
                 continue;
             }
             let weight = 1.0 / (c.sigma_jy * c.sigma_jy).max(f64::MIN_POSITIVE);
+            if self.primary_only.is_some() {
+                self.bigradient_fringes.0 += 1;
+                // Exactly 0 only when no secondary solution was within reach.
+                if c.bigradient_phase_rad != 0.0 {
+                    self.bigradient_fringes.1 += 1;
+                }
+            }
             // Ordinary phase referencing: the bigradient correction put back.
             let undo = recordings::Complex::from_polar(1.0, c.bigradient_phase_rad);
             for v in &c.vis {
@@ -602,6 +612,8 @@ impl Taps {
             primary_only: primary_only_image.map(|image| crate::pipeline::ReferenceImage {
                 image,
                 expected_shift_rad: calibrator_shift_rad,
+                fringes: imaging.bigradient_fringes.0,
+                corrected_fringes: imaging.bigradient_fringes.1,
             }),
             header,
             phases,

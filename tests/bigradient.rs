@@ -94,8 +94,15 @@ fn the_bigradient_residual_scales_as_the_secondary_separation_over_the_calibrato
         (ratio - expected).abs() < 0.3 * expected,
         "bigradient residual {g:.4} rad / ordinary {a:.4} rad = {ratio:.3}, expected {expected}"
     );
-    // The bigradient run carries the ordinary image of the same fringes beside its own.
+    // The bigradient run carries the ordinary image of the same fringes beside its own; with
+    // no SNR threshold every target fringe near a secondary scan is corrected.
     let primary_only = bigradient.primary_only.as_ref().unwrap();
+    assert!(
+        primary_only.corrected_fringes as f64 > 0.95 * primary_only.fringes as f64,
+        "{} of {} corrected",
+        primary_only.corrected_fringes,
+        primary_only.fringes
+    );
     let q_ordinary = primary_only.image.coherence(s.target.flux_jy);
     let q_bigradient = bigradient.image.coherence(s.target.flux_jy);
     assert!(
@@ -187,6 +194,14 @@ fn bigradient_recovers_the_coherence_a_far_bright_and_a_close_faint_calibrator_l
         bigradient.astrometric_offset_uas,
         ordinary.astrometric_offset_uas,
         alone.astrometric_offset_uas
+    );
+    // Most target fringes had a secondary solution of SNR >= 3 within reach.
+    let Some([n, corrected]) = sum.bigradient_corrected_fringes else {
+        panic!("a bigradient run counts the fringes it corrected");
+    };
+    assert!(
+        corrected as f64 > 0.5 * n as f64,
+        "{corrected} of {n} corrected"
     );
     // Measured: 0.567, 0.285, 0.337.
     assert!(
