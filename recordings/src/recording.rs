@@ -448,6 +448,7 @@ fn each_record(
         if op == OP_CHUNK {
             open_chunk(body, false, at, f)?;
         } else {
+            check_lengths(op, body).map_err(|e| format!("damaged record at byte {at}: {e}"))?;
             let record = mcap::read::parse_record(op, body)
                 .map_err(|e| format!("damaged record at byte {at}: {e}"))?;
             f(record)?;
@@ -528,6 +529,7 @@ fn open_chunk(
             )));
         }
         let inner = &records[i + 9..i + 9 + len as usize];
+        check_lengths(op, inner).map_err(|e| bad(&format!("inner record: {e}")))?;
         let record =
             mcap::read::parse_record(op, inner).map_err(|e| bad(&format!("inner record: {e}")))?;
         f(record)?;
@@ -607,8 +609,165 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, RecordingError> {
     })
 }
 
+/// One field of an MCAP record body, for [`check_lengths`].
+#[derive(Clone, Copy)]
+enum Field {
+    /// A fixed number of bytes.
+    Fixed(usize),
+    /// A `uint32` byte count and that many bytes (strings, bytes, arrays of fixed entries).
+    Prefixed32,
+    /// A `uint64` byte count and that many bytes (an attachment's data).
+    Prefixed64,
+    /// A `uint32` byte count of `string` to `string` entries.
+    StringMap,
+    /// Everything left (a message's data).
+    Rest,
+}
+
+/// The fields of each record type that carries length prefixes (MCAP specification,
+/// "Records"); the others have none to check.
+fn layout(op: u8) -> &'static [Field] {
+    use Field::*;
+    match op {
+        0x01 => &[Prefixed32, Prefixed32],                       // Header
+        0x03 => &[Fixed(2), Prefixed32, Prefixed32, Prefixed32], // Schema
+        0x04 => &[Fixed(4), Prefixed32, Prefixed32, StringMap],  // Channel
+        0x07 => &[Fixed(2), Prefixed32],                         // Message Index
+        0x08 => &[Fixed(32), Prefixed32, Fixed(8), Prefixed32, Fixed(16)], // Chunk Index
+        0x09 => &[Fixed(16), Prefixed32, Prefixed32, Prefixed64, Fixed(4)], // Attachment
+        0x0A => &[Fixed(40), Prefixed32, Prefixed32],            // Attachment Index
+        0x0B => &[Fixed(42), Prefixed32],                        // Statistics
+        0x0C => &[Prefixed32, StringMap],                        // Metadata
+        0x0D => &[Fixed(16), Prefixed32],                        // Metadata Index
+        _ => &[Rest],
+    }
+}
+
+/// Check every length prefix of a record body against the bytes that remain, before the
+/// mcap crate parses it: mcap 0.26 reserves what a string's length claims before reading it,
+/// so a damaged length inside a record of a few kilobytes asked for gigabytes (found by the
+/// fuzzer: a Metadata record whose string claimed 2.6 GB).
+fn check_lengths(op: u8, body: &[u8]) -> Result<(), String> {
+    let mut at = 0usize;
+    let take = |at: &mut usize, n: u64, what: &str| -> Result<(), String> {
+        let left = (body.len() - *at) as u64;
+        if n > left {
+            return Err(format!("{what} of {n} bytes, {left} left in the record"));
+        }
+        *at += n as usize;
+        Ok(())
+    };
+    for field in layout(op) {
+        match *field {
+            Field::Fixed(n) => take(&mut at, n as u64, "a field")?,
+            Field::Rest => return Ok(()),
+            Field::Prefixed32 | Field::StringMap => {
+                let n = u32_at(body, at).ok_or("a length past the end of the record")?;
+                take(&mut at, 4, "a length")?;
+                let start = at;
+                take(&mut at, u64::from(n), "a string or array")?;
+                if matches!(field, Field::StringMap) {
+                    let mut e = start;
+                    while e < at {
+                        for _ in 0..2 {
+                            let k = u32_at(body, e)
+                                .filter(|_| e + 4 <= at)
+                                .ok_or("a map entry past the end of its map")?;
+                            e += 4;
+                            if u64::from(k) > (at - e) as u64 {
+                                return Err(format!(
+                                    "a map string of {k} bytes, {} left in its map",
+                                    at - e
+                                ));
+                            }
+                            e += k as usize;
+                        }
+                    }
+                }
+            }
+            Field::Prefixed64 => {
+                let n = u64_at(body, at).ok_or("a length past the end of the record")?;
+                take(&mut at, 8, "a length")?;
+                take(&mut at, n, "data")?;
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn every_record_layout_matches_what_the_mcap_writer_writes() {
+        // A file from the mcap crate's writer with every record kind that has length
+        // prefixes (header, schema, channel, chunks with messages and message indexes,
+        // metadata, an attachment, and the summary: statistics, chunk, attachment and
+        // metadata indexes): each record's
+        // length prefixes must account for its body exactly.
+        let mut buf = std::io::Cursor::new(Vec::new());
+        {
+            let mut w = mcap::Writer::new(&mut buf).unwrap();
+            let schema = w.add_schema("s", "ros2msg", b"uint8 x\n").unwrap();
+            let mut meta = std::collections::BTreeMap::new();
+            meta.insert("k".to_string(), "value".to_string());
+            let ch = w.add_channel(schema, "/t", "cdr", &meta).unwrap();
+            for i in 0..3u64 {
+                let header = mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: i,
+                    publish_time: i,
+                };
+                w.write_to_known_channel(&header, &[1, 2, 3]).unwrap();
+            }
+            w.write_metadata(&mcap::records::Metadata {
+                name: "m".into(),
+                metadata: meta.clone(),
+            })
+            .unwrap();
+            w.attach(&mcap::Attachment {
+                log_time: 1,
+                create_time: 2,
+                name: "a".into(),
+                media_type: "text/plain".into(),
+                data: std::borrow::Cow::Borrowed(b"attached"),
+            })
+            .unwrap();
+            w.finish().unwrap();
+        }
+        let bytes = buf.into_inner();
+        let mut at = MAGIC.len();
+        let mut seen = std::collections::BTreeSet::new();
+        while at + 9 <= bytes.len() {
+            let op = bytes[at];
+            let len = u64_at(&bytes, at + 1).unwrap() as usize;
+            let body = &bytes[at + 9..at + 9 + len];
+            check_lengths(op, body).unwrap_or_else(|e| panic!("op {op:#x}: {e}"));
+            // Exactly: the fixed fields and prefixes of the layout sum to the body.
+            if !matches!(layout(op), [Field::Rest]) {
+                let mut used = 0usize;
+                for f in layout(op) {
+                    used += match *f {
+                        Field::Fixed(n) => n,
+                        Field::Prefixed32 | Field::StringMap => {
+                            4 + u32_at(body, used).unwrap() as usize
+                        }
+                        Field::Prefixed64 => 8 + u64_at(body, used).unwrap() as usize,
+                        Field::Rest => unreachable!(),
+                    };
+                }
+                assert_eq!(used, len, "op {op:#x}");
+            }
+            seen.insert(op);
+            at += 9 + len;
+        }
+        for op in [
+            0x01, 0x03, 0x04, 0x06, 0x07, 0x08, 0x09, 0x0A, 0x0B, 0x0C, 0x0D,
+        ] {
+            assert!(seen.contains(&op), "no record {op:#x} in the file");
+        }
+    }
     use super::*;
 
     #[test]

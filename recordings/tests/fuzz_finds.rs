@@ -25,3 +25,13 @@ fn a_cut_chunk_whose_inner_record_claims_an_enormous_allocation_is_damage() {
     assert!(report.damage.is_some());
     assert!(!report.is_complete());
 }
+
+#[test]
+fn a_metadata_string_that_claims_gigabytes_is_damage_not_an_allocation() {
+    // 8 kB whose run-header Metadata record has a string length of 2.6 GB: mcap 0.26
+    // reserved that much before reading it (libFuzzer: out-of-memory).
+    let bytes = include_bytes!("fixtures/fuzz-metadata-string-length.mcap");
+    let report = scan(bytes, |_| {});
+    let damage = report.damage.expect("damage reported");
+    assert!(damage.contains("damaged"), "{damage}");
+}
