@@ -13,47 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-/// The small grid of tests/sweeps.rs (32 simulations, 4 reuse groups), `HOURS` long.
-const SMALL: &str = r#"
-[sweep]
-name = "small"
-position_angles = 2
-seeds = [7]
-
-[config]
-observation.duration = "HOURS h"
-
-[[axis]]
-name = "band"
-[[axis.level]]
-label = "8.4 GHz"
-value = 8.4
-presets = ["8ghz"]
-[[axis.level]]
-label = "43 GHz"
-value = 43.0
-
-[[axis]]
-name = "troposphere"
-[[axis.level]]
-label = "good"
-value = 1.0
-set = { "troposphere.c_w" = 1.0 }
-[[axis.level]]
-label = "poor"
-value = 4.0
-set = { "troposphere.c_w" = 4.0 }
-
-[[axis]]
-name = "separation"
-key = "sources.separation"
-values = ["1 deg", "4 deg"]
-
-[[axis]]
-name = "ODDA"
-key = "space.odda"
-values = ["2 cm", "32 cm"]
-"#;
+/// The small grid of tests/sweeps.rs (32 simulations, 4 reuse groups); its 30-min
+/// observations are made `ARIS_BENCH_HOURS` long.
+const SMALL: &str = include_str!("../tests/sweep-files/small.toml");
 
 /// What one run took.
 struct Took {
@@ -178,7 +140,10 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(2.0);
-    let small = write("small.toml", &SMALL.replace("HOURS", &hours.to_string()));
+    let small = write(
+        "small.toml",
+        &SMALL.replace("\"30 min\"", &format!("\"{hours} h\"")),
+    );
     println!("small grid ({hours} h, 32 simulations in 4 units), one thread a rank:");
     let one = sweep(&small, None, 1, &[]);
     println!(

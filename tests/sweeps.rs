@@ -16,46 +16,7 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A small grid: 30-min observations, 2 position angles, C_w 1 and 4, two separations, ODDA
 /// 2 and 32 cm, two bands: 32 simulations over 4 planned arrays.
-const SMALL: &str = r#"
-[sweep]
-name = "small"
-position_angles = 2
-seeds = [7]
-
-[config]
-observation.duration = "30 min"
-
-[[axis]]
-name = "band"
-[[axis.level]]
-label = "8.4 GHz"
-value = 8.4
-presets = ["8ghz"]
-[[axis.level]]
-label = "43 GHz"
-value = 43.0
-
-[[axis]]
-name = "troposphere"
-[[axis.level]]
-label = "good"
-value = 1.0
-set = { "troposphere.c_w" = 1.0 }
-[[axis.level]]
-label = "poor"
-value = 4.0
-set = { "troposphere.c_w" = 4.0 }
-
-[[axis]]
-name = "separation"
-key = "sources.separation"
-values = ["1 deg", "4 deg"]
-
-[[axis]]
-name = "ODDA"
-key = "space.odda"
-values = ["2 cm", "32 cm"]
-"#;
+const SMALL: &str = include_str!("sweep-files/small.toml");
 
 fn run_small(text: &str, name: &str, opts: &RunOptions) -> (PathBuf, sweep::exec::RunStats) {
     let grid = sweep::load_grid(text, "small.toml").unwrap();

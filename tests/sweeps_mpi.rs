@@ -14,46 +14,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// The small grid of tests/sweeps.rs: 32 simulations in 4 reuse groups (work units).
-const SMALL: &str = r#"
-[sweep]
-name = "small"
-position_angles = 2
-seeds = [7]
-
-[config]
-observation.duration = "30 min"
-
-[[axis]]
-name = "band"
-[[axis.level]]
-label = "8.4 GHz"
-value = 8.4
-presets = ["8ghz"]
-[[axis.level]]
-label = "43 GHz"
-value = 43.0
-
-[[axis]]
-name = "troposphere"
-[[axis.level]]
-label = "good"
-value = 1.0
-set = { "troposphere.c_w" = 1.0 }
-[[axis.level]]
-label = "poor"
-value = 4.0
-set = { "troposphere.c_w" = 4.0 }
-
-[[axis]]
-name = "separation"
-key = "sources.separation"
-values = ["1 deg", "4 deg"]
-
-[[axis]]
-name = "ODDA"
-key = "space.odda"
-values = ["2 cm", "32 cm"]
-"#;
+const SMALL: &str = include_str!("sweep-files/small.toml");
 
 /// The files that must be byte-identical (timing.json holds wall-clock times).
 const COMPARED: [&str; 3] = ["results.json", "points.csv", "simulations.csv"];
