@@ -305,12 +305,10 @@ impl Calibrator {
             let m = self.schedule.cycle_of(now);
             if self.schedule.calibrator_scan(m).end <= now {
                 self.schedule.calibrator_scan(m).start
+            } else if m == 0 {
+                0
             } else {
-                self.schedule
-                    .calibrator_scan(m.saturating_sub(1))
-                    .start
-                    .min(self.schedule.calibrator_scan(m).start)
-                    * u32::from(m > 0)
+                self.schedule.calibrator_scan(m - 1).start
             }
         };
         let calibrated = match self.bigradient.as_mut() {
