@@ -190,7 +190,9 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Describe a recording: run header, channels, message counts, time range, damage.
+    /// Describe a recording: run header, channels, message counts, time range, damage. Exits
+    /// 0 when the recording is whole, 1 when it is damaged or incomplete (the description is
+    /// printed either way), 2 when it cannot be read at all.
     Inspect {
         /// The recording (run.mcap).
         recording: PathBuf,
@@ -709,13 +711,17 @@ fn main() -> ExitCode {
         } => {
             let result = match plot {
                 Some(what) => replay::plot_field(&recording, &what, &out)
-                    .map(|n| format!("{n} samples plotted to {}\n", out.display())),
-                None => replay::inspect(&recording),
+                    .map(|n| (format!("{n} samples plotted to {}\n", out.display()), true)),
+                None => replay::inspect(&recording).map(|i| (i.text, i.complete)),
             };
             match result {
-                Ok(text) => {
+                Ok((text, whole)) => {
                     print!("{text}");
-                    ExitCode::SUCCESS
+                    if whole {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::FAILURE
+                    }
                 }
                 Err(e) => {
                     eprintln!("aris: {e:#}");
@@ -767,8 +773,8 @@ fn main() -> ExitCode {
                 settings.seed = seed;
                 text = config::with_seed(&text, seed);
             }
-            if let Err(e) = output::check_destination(&out) {
-                eprintln!("aris: {e}");
+            if let Err(e) = output::check_available(&out) {
+                eprintln!("aris: {e:#}");
                 return ExitCode::from(EXIT_INPUT);
             }
             let outcome = if live_run {
@@ -850,6 +856,12 @@ fn run_replay(
     out: Option<&std::path::Path>,
     quiet: bool,
 ) -> ExitCode {
+    if let Some(out) = out
+        && let Err(e) = output::check_available(out)
+    {
+        eprintln!("aris: {e:#}");
+        return ExitCode::from(EXIT_INPUT);
+    }
     let replayed = match replay::replay_file(recording, from, verify, readable_part, !quiet) {
         Ok(r) => r,
         Err(e) => {

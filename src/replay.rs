@@ -327,8 +327,17 @@ fn replay_keeping(
     })
 }
 
+/// What `aris inspect` found: the text to print and whether the recording is whole.
+pub struct Inspection {
+    /// Channels, message counts, time range, run header and the verdict, as printed.
+    pub text: String,
+    /// Whether the recording is whole ([`ScanReport::is_complete`]); `aris inspect` exits 1
+    /// when it is not (damaged, truncated, or a run that did not end cleanly).
+    pub complete: bool,
+}
+
 /// `aris inspect`: channels, message counts, time range, run header, damage.
-pub fn inspect(path: &Path) -> Result<String> {
+pub fn inspect(path: &Path) -> Result<Inspection> {
     let name = path.display().to_string();
     let bytes = read_file(path)?;
     let report = scan(&bytes, |_| {});
@@ -358,6 +367,7 @@ pub fn inspect(path: &Path) -> Result<String> {
             let _ = writeln!(out, "run header: {e}");
         }
     }
+    let header_damage = report.header(&name).err();
     let _ = writeln!(
         out,
         "{:28} {:24} {:>9} {:>12} {:>12}",
@@ -380,15 +390,21 @@ pub fn inspect(path: &Path) -> Result<String> {
             (t.last_ns - t0) as f64 / 1e9
         );
     }
-    let _ = match &report.damage {
-        None if report.is_complete() => writeln!(out, "complete: every stream ended cleanly"),
-        None => writeln!(
+    let _ = match (&report.damage, &header_damage) {
+        (Some(d), _) => writeln!(out, "DAMAGED: {d}; {}", report.readable_extent()),
+        (None, Some(e)) => writeln!(out, "DAMAGED: {e}; {}", report.readable_extent()),
+        (None, None) if report.is_complete() => {
+            writeln!(out, "complete: every stream ended cleanly")
+        }
+        (None, None) => writeln!(
             out,
             "INCOMPLETE: the end record does not match the messages"
         ),
-        Some(d) => writeln!(out, "DAMAGED: {d}; {}", report.readable_extent()),
     };
-    Ok(out)
+    Ok(Inspection {
+        complete: report.is_complete() && header_damage.is_none(),
+        text: out,
+    })
 }
 
 /// The fields `aris inspect --plot /station/<CODE>/<field>` can draw (the target's line of
@@ -527,6 +543,7 @@ pub fn export_file(path: &Path, formats: crate::export::ExportKinds, out: &Path)
     if !formats.any() {
         bail!("--formats: nothing to write");
     }
+    crate::output::check_available(out)?;
     let loaded = load(path, FromStage::Imager, false)?;
     let r = replay_keeping(loaded, false, false, formats.fitsidi || formats.uvfits)?;
     // Written complete or not at all, like a results folder (an existing non-empty folder

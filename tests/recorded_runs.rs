@@ -160,6 +160,47 @@ fn replaying_a_recording_writes_the_same_results_as_the_run_that_made_it() {
 }
 
 #[test]
+fn a_flipped_bit_in_the_run_header_is_found_by_inspect_and_replay() {
+    let bytes = read_file(&fixture("small-ground")).unwrap();
+    let json = recordings::recording::header_json(&bytes).unwrap();
+    let at = bytes
+        .windows(json.len())
+        .position(|w| w == json.as_bytes())
+        .expect("the header JSON is stored as is");
+    let dir = scratch("header-flips");
+    let st = aris()
+        .arg("inspect")
+        .arg(fixture("small-ground"))
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "the fixture itself is whole");
+    // 15 single-bit flips spread over the header (values, keys and punctuation alike),
+    // the low bit so most of them stay valid JSON: each was read as a different run.
+    for k in 0..15 {
+        let mut f = bytes.clone();
+        f[at + k * (json.len() - 1) / 14] ^= 0x01;
+        let path = dir.join(format!("flip{k}.mcap"));
+        std::fs::write(&path, &f).unwrap();
+        let st = aris().arg("inspect").arg(&path).output().unwrap();
+        let text = String::from_utf8_lossy(&st.stdout);
+        assert_eq!(st.status.code(), Some(1), "flip {k}: {text}");
+        assert!(
+            text.contains("DAMAGED") && text.contains("run header"),
+            "flip {k}: {text}"
+        );
+        let st = aris()
+            .args(["replay", "--quiet", "--verify"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "flip {k}: {err}");
+        assert!(err.contains("run header"), "flip {k}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn damaged_recordings_get_clear_errors_and_replay_on_their_readable_part() {
     let bytes = read_file(&fixture("small-ground")).unwrap();
     let dir = scratch("damaged");
@@ -178,9 +219,10 @@ fn damaged_recordings_get_clear_errors_and_replay_on_their_readable_part() {
     for damaged in [&cut, &flipped] {
         let st = aris().arg("inspect").arg(damaged).output().unwrap();
         let text = String::from_utf8_lossy(&st.stdout);
-        assert!(
-            st.status.success(),
-            "{}",
+        assert_eq!(
+            st.status.code(),
+            Some(1),
+            "inspect fails on a damaged recording (scripts see it): {}",
             String::from_utf8_lossy(&st.stderr)
         );
         assert!(text.contains("DAMAGED"), "{text}");
@@ -290,7 +332,9 @@ fn export_from_a_recording_writes_the_files_the_run_writes() {
         v.sort();
         v
     };
-    let a = listing(&from_recording);
+    let mut a = listing(&from_recording);
+    // `aris export` writes a folder of its own, so it carries aris's marker.
+    assert_eq!(a.remove(0).0, aris::output::MARKER);
     assert_eq!(a, listing(&run.join("export")));
     assert!(a.iter().any(|(n, _)| n.ends_with(".idifits")), "{a:?}");
     assert!(a.iter().any(|(n, _)| n.ends_with(".uvfits")), "{a:?}");
@@ -302,14 +346,20 @@ fn export_from_a_recording_writes_the_files_the_run_writes() {
         // Headers may carry the writing date; the data units (after the headers) agree.
         assert_eq!(x[x.len() - 2880..], y[y.len() - 2880..], "{name}");
     }
-    // A second export into the same, now non-empty, folder is refused.
-    let st = aris()
-        .arg("export")
-        .arg(fixture("small-ground"))
-        .arg("--out")
-        .arg(&from_recording)
-        .output()
-        .unwrap();
-    assert_eq!(st.status.code(), Some(2));
+    // A second export replaces the first (aris's own folder)...
+    let export_again = || {
+        aris()
+            .arg("export")
+            .arg(fixture("small-ground"))
+            .arg("--out")
+            .arg(&from_recording)
+            .output()
+            .unwrap()
+    };
+    assert!(export_again().status.success());
+    // ...but not once it holds a file of the user's.
+    std::fs::write(from_recording.join("notes.txt"), "mine").unwrap();
+    assert_eq!(export_again().status.code(), Some(2));
+    assert!(from_recording.join("notes.txt").is_file());
     std::fs::remove_dir_all(&dir).ok();
 }

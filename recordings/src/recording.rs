@@ -28,6 +28,11 @@ use crate::wire::{MESSAGE_ENCODING, SCHEMA_ENCODING, StreamMessage};
 pub const FLUSH_INTERVAL: Duration = Duration::from_secs(2);
 /// Name of the run-header metadata record.
 pub const HEADER_METADATA: &str = "aris.run_header";
+/// The run-header metadata entry holding the CRC-32 (ISO-HDLC, as MCAP's own chunk CRCs) of
+/// the `json` entry, as 8 lowercase hex digits. MCAP checksums chunks but not metadata records
+/// outside them, so without it a flipped bit in the header can pass as a different, valid
+/// configuration. Recordings written before it existed have none and are read unchecked.
+pub const HEADER_CRC_ENTRY: &str = "json_crc32";
 /// Name of the end-of-recording metadata record.
 pub const END_METADATA: &str = "aris.end";
 
@@ -56,6 +61,14 @@ pub enum RecordingError {
         /// The file.
         path: String,
         /// More about why (damage found while looking).
+        detail: String,
+    },
+    /// The run header's checksum does not match its JSON (a damaged header).
+    #[error("{path}: {detail}")]
+    HeaderChecksum {
+        /// The file.
+        path: String,
+        /// What does not match.
         detail: String,
     },
     /// The run header is not valid JSON of a [`RunHeader`].
@@ -111,6 +124,7 @@ impl RecordingWriter {
             cause,
         })?;
         let metadata = BTreeMap::from([
+            (HEADER_CRC_ENTRY.to_string(), header_crc(&json)),
             ("json".to_string(), json),
             ("seed".to_string(), header.seed.to_string()),
             ("aris_version".to_string(), header.aris_version.clone()),
@@ -249,6 +263,8 @@ pub struct TopicStats {
 pub struct ScanReport {
     /// The run header, if the file has one.
     pub header_json: Option<String>,
+    /// Why the run header cannot be trusted (its checksum does not match), if it cannot.
+    pub header_damage: Option<String>,
     /// The `aris.end` record: message counts per topic, if the run ended cleanly.
     pub end: Option<BTreeMap<String, String>>,
     /// Per topic, in topic order.
@@ -260,9 +276,12 @@ pub struct ScanReport {
 }
 
 impl ScanReport {
-    /// Whether the recording is whole: no damage and an end record whose counts match.
+    /// Whether the recording is whole: no damage, a run header whose checksum holds, and an
+    /// end record whose counts match.
     pub fn is_complete(&self) -> bool {
         self.damage.is_none()
+            && self.header_json.is_some()
+            && self.header_damage.is_none()
             && self.end.as_ref().is_some_and(|end| {
                 end.iter().all(|(topic, n)| {
                     self.topics
@@ -287,6 +306,12 @@ impl ScanReport {
                     .map(|d| format!("; {d}"))
                     .unwrap_or_default(),
             })?;
+        if let Some(detail) = &self.header_damage {
+            return Err(RecordingError::HeaderChecksum {
+                path: path.into(),
+                detail: detail.clone(),
+            });
+        }
         serde_json::from_str(json).map_err(|cause| RecordingError::BadHeader {
             path: path.into(),
             cause,
@@ -349,6 +374,43 @@ pub fn scan(bytes: &[u8], mut visit: impl FnMut(&RecordedMessage)) -> ScanReport
     report
 }
 
+/// The entries of a run-header record ([`HEADER_CRC_ENTRY`] since it exists).
+const HEADER_ENTRIES: [&str; 5] = [
+    "json",
+    HEADER_CRC_ENTRY,
+    "seed",
+    "aris_version",
+    "start_utc",
+];
+
+/// The CRC-32 of a run header's JSON, as written in [`HEADER_CRC_ENTRY`].
+fn header_crc(json: &str) -> String {
+    format!("{:08x}", crc32fast::hash(json.as_bytes()))
+}
+
+/// The `json` entry of a run-header record, checked against its [`HEADER_CRC_ENTRY`] (when
+/// the recording has one); an error says what is wrong.
+fn checked_header(entries: &BTreeMap<String, String>) -> Result<String, String> {
+    let json = entries
+        .get("json")
+        .ok_or_else(|| "the run header has no json entry".to_string())?;
+    if let Some(odd) = entries
+        .keys()
+        .find(|k| !HEADER_ENTRIES.contains(&k.as_str()))
+    {
+        return Err(format!(
+            "the run header is damaged: an unknown entry {odd:?}"
+        ));
+    }
+    match entries.get(HEADER_CRC_ENTRY) {
+        Some(crc) if *crc != header_crc(json) => Err(format!(
+            "the run header is damaged: its checksum does not match ({HEADER_CRC_ENTRY} {crc}, the JSON's {})",
+            header_crc(json)
+        )),
+        _ => Ok(json.clone()),
+    }
+}
+
 /// The run header's JSON, read from the front of a recording without opening its chunks
 /// (the header is written first); an error says what is damaged before it.
 pub fn header_json(bytes: &[u8]) -> Result<String, String> {
@@ -359,7 +421,7 @@ pub fn header_json(bytes: &[u8]) -> Result<String, String> {
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         each_record(bytes, &mut |record| match record {
             mcap::records::Record::Metadata(m) if m.name == HEADER_METADATA => {
-                json = m.metadata.get("json").cloned();
+                json = Some(checked_header(&m.metadata));
                 Err(FOUND.into())
             }
             mcap::records::Record::Message { .. } => {
@@ -370,8 +432,7 @@ pub fn header_json(bytes: &[u8]) -> Result<String, String> {
     }));
     IN_READER.with(|f| f.set(false));
     match (outcome, json) {
-        (Ok(Err(e)), Some(j)) if e == FOUND => Ok(j),
-        (Ok(Err(e)), _) if e == FOUND => Err("the run header has no json entry".into()),
+        (Ok(Err(e)), Some(checked)) if e == FOUND => checked,
         (Ok(Err(e)), _) => Err(e),
         (Ok(Ok(())), _) => Err("not an aris recording (no run header)".into()),
         (Err(_), _) => Err("the MCAP reader failed on a damaged record".into()),
@@ -590,6 +651,7 @@ impl ScanState {
             mcap::records::Record::Metadata(m) => {
                 if m.name == HEADER_METADATA {
                     report.header_json = m.metadata.get("json").cloned();
+                    report.header_damage = checked_header(&m.metadata).err();
                 } else if m.name == END_METADATA {
                     report.end = Some(m.metadata);
                 }
