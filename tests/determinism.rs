@@ -1,4 +1,5 @@
-//! The central invariant of DESIGN.md: the same configuration and seed give bit-identical
+//! The central invariant (docs/ARCHITECTURE.md, "Determinism and seeding"): the same
+//! configuration and seed give bit-identical
 //! results; another seed gives other results.
 
 use aris::config::{Sources, load};

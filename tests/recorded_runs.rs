@@ -1,4 +1,4 @@
-//! Integration tests over recorded runs (DESIGN.md): the small recordings in
+//! Integration tests over recorded runs (docs/ARCHITECTURE.md, "Transports"): the recordings in
 //! tests/recordings/ are replayed from every stage and compared message by message with
 //! what they hold; the stations are simulated again and compared with the recorded station
 //! streams; damaged copies give clear errors and can be replayed on their readable part.

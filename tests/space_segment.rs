@@ -46,7 +46,8 @@ fn the_eclipse_flag_changes_exactly_at_the_eclipse_times() {
             assert!(!in_eclipse(exit.ceil() as u32 + 1), "after exit {exit}");
         }
         let duration = exit - entry;
-        // DESIGN.md: about ten minutes around each perigee (skyfield: 660 s).
+        // About ten minutes around each perigee (skyfield: 660 s; docs/ARCHITECTURE.md,
+        // "The standard observation's geometry").
         if iv.penumbra_entry_s.is_some() && iv.penumbra_exit_s.is_some() {
             assert!(
                 (600.0..720.0).contains(&duration),

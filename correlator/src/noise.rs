@@ -1,6 +1,6 @@
 //! Seekable Gaussian thermal noise: one random stream per baseline, positioned by time, so
 //! that a fringe's noise depends only on (seed, baseline, second) and never on which other
-//! fringes were formed before it (DESIGN.md, "Determinism and randomness").
+//! fringes were formed before it (docs/ARCHITECTURE.md, "Determinism and seeding").
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,7 +1,8 @@
 //! The stream contract of ARIS-RS.
 //!
 //! Every message that flows between stages is defined here, so that a recording describes
-//! itself and the stage crates depend on this crate and never on each other (DESIGN.md):
+//! itself and the stage crates depend on this crate and never on each other
+//! (docs/ARCHITECTURE.md, "Dependency graph" and "Message flow"):
 //!
 //! ```text
 //! station i --StationSample (1 s)--> correlator --Fringe--> calibrator --CalibratedFringe--> imager

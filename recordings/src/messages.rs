@@ -187,7 +187,8 @@ pub struct LineOfSight {
     pub delay: DelayErrors,
 }
 
-/// One second of one station: the `station` stream's message (DESIGN.md).
+/// One second of one station: the `station` stream's message (docs/ARCHITECTURE.md,
+/// "Message flow").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StationSample {
     /// Sequence number in this station's stream.

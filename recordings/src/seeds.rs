@@ -1,5 +1,5 @@
-//! Derivation of independent random streams from the one master seed (DESIGN.md,
-//! "Determinism and randomness"): every random stream is keyed by (seed, component, index...)
+//! Derivation of independent random streams from the one master seed (docs/ARCHITECTURE.md,
+//! "Determinism and seeding"): every random stream is keyed by (seed, component, index...)
 //! so that results never depend on thread scheduling, process count or message order.
 
 /// Component keys, one per random stream family. New components get new numbers; existing

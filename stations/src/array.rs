@@ -1,10 +1,10 @@
 //! The station stage: one stream of 1-s [`StationSample`]s per antenna.
 //!
-//! Planning happens once, before samples flow (STYLE.md, "plan once, then run"): the Earth
-//! orientation on a coarse grid shared by the array ([`ArrayPlan`]), then per station the
-//! geometry of every second (GCRS position, azimuth and elevation of both sources), the
-//! tropospheric screen covering every line of sight the station will look along, and the
-//! per-pass random draws. [`Station::sample`] then only looks up and adds.
+//! Planning happens once, before samples flow (docs/ARCHITECTURE.md, "Plan once, then
+//! run"): the Earth orientation on a coarse grid shared by the array ([`ArrayPlan`]), then
+//! per station the geometry of every second (GCRS position, azimuth and elevation of both
+//! sources), the tropospheric screen covering every line of sight the station will look
+//! along, and the per-pass random draws. [`Station::sample`] then only looks up and adds.
 //!
 //! Per second, per source, the sample carries (section 4.1.1, table 4-1):
 //! - the dynamic tropospheric delay: the station's frozen-flow screen at the pierce point of

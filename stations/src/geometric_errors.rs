@@ -39,7 +39,7 @@
 //! Each draw is deterministic in one `u64` seed (ChaCha8, standard normals); the caller derives
 //! the seeds from the master seed with [`recordings::seeds::derive_seed`].
 //!
-//! # The OD error (section 4.1.2; DESIGN.md, "Reading the paper")
+//! # The OD error (section 4.1.2; docs/ARCHITECTURE.md, "Reading the paper")
 //! The paper describes "ad hoc trigonometric functions synchronizing with the true anomaly" in
 //! the radial / along-track / cross-track frame, with the root-sum-square (RSS) at apogee four
 //! times that at perigee, scaled so that the RSS at apogee equals the ODDA. The choice here

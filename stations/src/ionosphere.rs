@@ -22,9 +22,9 @@
 //! - **MS-TID**: a plane wave of vertical TEC `A(t) sin(2 pi (x . k - v t) / lambda + phi)`,
 //!   `lambda` = 200 km, `v` = 100 m/s, `k` pointing from the pole toward the equator (azimuth
 //!   180 deg at northern, 0 deg at southern station latitudes), `phi` uniform per pass and
-//!   station, amplitude `A(t) = C_i(t) / 1e-4 x 1 TECU` (DESIGN.md). The Kolmogorov screen is
-//!   frozen into the same flow (speed `v`, same direction): "a phase screen with Kolmogorov
-//!   turbulence driven by the MS-TIDs".
+//!   station, amplitude `A(t) = C_i(t) / 1e-4 x 1 TECU` (docs/ARCHITECTURE.md, "Reading the
+//!   paper"). The Kolmogorov screen is frozen into the same flow (speed `v`, same direction):
+//!   "a phase screen with Kolmogorov turbulence driven by the MS-TIDs".
 //! - **Slant** dynamic TEC = (screen + wave) at the pierce point `x sqrt(sec Z_i)` (section
 //!   4.1.1: the elevation dependence of the fluctuations is a factor `sqrt(sec Z_i)`; this is
 //!   also the prefactor of eq 3-8).
@@ -35,8 +35,9 @@
 //!
 //! # `C_i` versus local time and season ([`structure_coefficient`])
 //!
-//! Figure 4-2 of the paper is not reproduced in its text, so `C_i` is modelled (DESIGN.md) as a
-//! product of a diurnal and a seasonal factor, smooth and periodic:
+//! Figure 4-2 of the paper is not reproduced in its text, so `C_i` is modelled
+//! (docs/ARCHITECTURE.md, "Reading the paper") as a product of a diurnal and a seasonal
+//! factor, smooth and periodic:
 //!
 //! ```text
 //! C_i(LT, d) = C_max exp{ -a [ (1 - g(LT)) + r (1 - s(d)) ] }
@@ -92,7 +93,8 @@ pub const TECU: f64 = 1e16;
 pub const KAPPA_M3_S2: f64 = 40.3;
 /// 50-percentile structure coefficient `C_i` (TECU m^-5/6) at mid-latitudes (section 3.1.3).
 pub const C_I_MEDIAN_TECU: f64 = 1.6e-5;
-/// Largest `C_i` (TECU m^-5/6) of the model, where the MS-TID amplitude is 1 TECU (DESIGN.md).
+/// Largest `C_i` (TECU m^-5/6) of the model, where the MS-TID amplitude is 1 TECU
+/// (section 4.1.1; docs/ARCHITECTURE.md, "Reading the paper").
 pub const C_I_MAX_TECU: f64 = 1e-4;
 /// MS-TID amplitude (TECU) per unit `C_i / C_I_MAX_TECU`.
 pub const MS_TID_AMPLITUDE_AT_MAX_TECU: f64 = 1.0;
@@ -316,7 +318,7 @@ pub fn structure_coefficient_at_latitude(
 }
 
 /// MS-TID amplitude (TECU) for structure coefficient `c_i_tecu` (TECU m^-5/6): `C_i / 1e-4 x
-/// 1 TECU` (DESIGN.md).
+/// 1 TECU` (docs/ARCHITECTURE.md, "Reading the paper").
 pub fn ms_tid_amplitude_tecu(c_i_tecu: f64) -> f64 {
     c_i_tecu / C_I_MAX_TECU * MS_TID_AMPLITUDE_AT_MAX_TECU
 }

@@ -119,7 +119,8 @@ fn vsop2_period_apogee_perigee_and_orbit_normal() {
         // Energy: v^2/2 - mu/r = -mu/(2a).
         let energy = 0.5 * sv.velocity_m_per_s.norm_squared() - MU_EARTH_M3_PER_S2 / r;
         assert!((energy + MU_EARTH_M3_PER_S2 / (2.0 * a)).abs() < 1e-6 * MU_EARTH_M3_PER_S2 / a);
-        // DESIGN.md: RA 6h Dec +59 deg lies on the orbit normal, so it is never hidden.
+        // RA 6h Dec +59 deg lies on the orbit normal, so it is never hidden
+        // (docs/ARCHITECTURE.md, "The standard observation's geometry").
         let h = sv.position_m.cross(&sv.velocity_m_per_s).normalize();
         assert!((h - normal).norm() < 1e-12);
         assert!(limb_angle_rad(&sv.position_m, &normal) > 0.0);

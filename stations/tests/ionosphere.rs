@@ -1,5 +1,6 @@
 //! The ionospheric model against the paper (Asaki et al. 2007: eqs 3-8, 3-9, 3-13, 4-1,
-//! section 4.1.1, table 4-1) and DESIGN.md's figure-4-2 anchors. Expectations are hand-computed
+//! section 4.1.1, table 4-1) and the figure-4-2 anchors of our `C_i` model (docs/ARCHITECTURE.md,
+//! "Reading the paper"). Expectations are hand-computed
 //! values and the paper's formulas, never the code's own output.
 
 use std::f64::consts::PI;

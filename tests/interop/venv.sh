@@ -6,7 +6,8 @@
 # requirements.txt and the Python version, so a repeated test run reuses it and a changed
 # requirements file makes a new one:
 #     ${ARIS_INTEROP_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/aris-interop}/venv-<hash>
-# It also writes the offline CASA configuration (DESIGN.md) there as casa_config.py.
+# It also writes the offline CASA configuration (docs/ARCHITECTURE.md, "Reference clients of the
+# interoperability tests") there as casa_config.py.
 # Prints the environment's folder on its last line; exits non-zero with the reason otherwise.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -27,7 +28,7 @@ if [ ! -f "$venv/.complete" ]; then
     "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
         -r "$here/requirements.txt" >&2
     cat > "$venv/casa_config.py" <<'PY'
-# Offline CASA (DESIGN.md): the measures and data shipped by the casadata package.
+# Offline CASA (docs/ARCHITECTURE.md, "Reference clients"): the measures and data of casadata.
 import casadata
 measurespath = casadata.datapath
 datapath = [casadata.datapath]
