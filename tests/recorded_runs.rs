@@ -363,3 +363,30 @@ fn export_from_a_recording_writes_the_files_the_run_writes() {
     assert!(from_recording.join("notes.txt").is_file());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn each_fixture_summary_is_what_inspect_prints_now() {
+    // tests/recordings/NAME.txt is `aris inspect NAME.mcap` run from that folder
+    // (tests/recordings/regenerate.sh writes both); a stale summary fails here.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings");
+    for name in FIXTURES {
+        let out = aris()
+            .arg("inspect")
+            .arg(format!("{name}.mcap"))
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{name}: a golden recording is whole: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let expected = std::fs::read_to_string(dir.join(format!("{name}.txt"))).unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            expected,
+            "{name}.txt is stale: run tests/recordings/regenerate.sh --summaries"
+        );
+    }
+}
