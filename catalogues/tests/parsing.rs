@@ -260,7 +260,7 @@ fn the_built_in_catalogue_reads_whole() {
         &ReadOptions::default(),
     )
     .unwrap();
-    // Its header: "Number of objects: 9120"; the shared data README: X band for 7,892 sources,
+    // Its header: "Number of objects: 9120"; counted in the file: X band for 7,892 sources,
     // S band for 4,299.
     assert_eq!(cat.sources.len(), 9120);
     let with = |lo: f64, hi: f64| {

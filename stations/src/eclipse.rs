@@ -15,7 +15,7 @@
 //!
 //! # Shadow
 //! Conical model with penumbra, Montenbruck & Gill (2000), *Satellite Orbits*, section 3.4.2,
-//! eqs 3.85-3.87 (`shared/data/README.md` section 6b), with R_sun = 696000 km and
+//! eqs 3.85-3.87, with R_sun = 696000 km and
 //! R_E = 6378.137 km: apparent radii a (Sun) and b (Earth) and apparent separation c seen from
 //! the satellite give the illumination fraction nu in [0, 1].
 
@@ -26,7 +26,7 @@ use crate::orbit::{KeplerOrbit, OrbitError};
 use crate::time::ObservingEpoch;
 
 /// Solar radius used for the shadow (m): 696000 km, the value of Montenbruck & Gill (2000)
-/// (`shared/data/README.md` section 6b; the IAU 2015 nominal value is 695700 km).
+/// (section 3.4.2; the IAU 2015 nominal value is 695700 km).
 pub const SUN_RADIUS_M: f64 = 696_000e3;
 
 /// Earth radius used for the shadow (m): 6378.137 km (= [`EARTH_RADIUS_M`]).

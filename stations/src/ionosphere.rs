@@ -55,7 +55,8 @@
 //! 23 h); 10/50/90/99 percentiles 8.3e-6 / 1.6e-5 / 5.0e-5 / 9.1e-5; winter noon 1.7e-5,
 //! summer 23 h 4.5e-5. At southern station latitudes the season is shifted by half a year
 //! ([`structure_coefficient_at_latitude`]). (GEONET statistics, e.g. Kotake et al. 2006, put
-//! night-time MS-TIDs mostly in summer; the winter-night peak follows the lead's brief.)
+//! night-time MS-TIDs mostly in summer; the winter-night peak is this model's assumption, taken
+//! from the paper's description of the ionospheric screen, and is open to revision.)
 //!
 //! # Accuracy and cost (tests in `stations/tests/ionosphere.rs`, release build)
 //! - Ensemble D of the unit screen (36 passes of 15 h): along the flow 0.95-0.96 of

@@ -1,8 +1,8 @@
 //! Niell (1996) mapping functions (NMF) for the tropospheric delay.
 //!
 //! A. E. Niell, "Global mapping functions for the atmosphere delay at radio wavelengths",
-//! JGR 101(B2), 3227-3246, 1996, tables 3 and 4 (coefficients as in RTKLIB `nmf()`; recipe and
-//! check values in `shared/data/README.md` §2). Marini/Herring continued fraction normalised to
+//! JGR 101(B2), 3227-3246, 1996, tables 3 and 4 (the same coefficients as RTKLIB's `nmf()`).
+//! Marini/Herring continued fraction normalised to
 //! 1 at zenith; coefficients interpolated linearly in |latitude| between the 15-degree nodes and
 //! held constant below 15 and above 75 degrees.
 

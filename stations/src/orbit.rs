@@ -1,7 +1,7 @@
 //! Keplerian (two-body) orbits in the inertial, GCRS-aligned frame.
 //!
 //! Algorithm (Vallado, *Fundamentals of Astrodynamics and Applications*, algorithms KEPLER and
-//! COE2RV; recipe in `shared/data/README.md` §7): mean anomaly M = n (t - T_p), Kepler's
+//! COE2RV): mean anomaly M = n (t - T_p), Kepler's
 //! equation E - e sin E = M by Newton iteration, perifocal position and velocity, rotated to the
 //! inertial frame by Q = R3(-RAAN) R1(-i) R3(-omega). Times are seconds on the observation's time
 //! axis (the same `t_s` as [`crate::time::ObservingEpoch`]); the perigee time is on that axis too.

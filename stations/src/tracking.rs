@@ -4,7 +4,7 @@
 //! # Tracking network (condition 2)
 //! "The ground tracking network used in VSOP (Hirabayashi et al. 2000) is assumed for VSOP-2."
 //! The default network is the five VSOP tracking stations of SCHED `locations.dat` (`*_TS`
-//! entries; `shared/data/README.md` section 3): USUDA_TS, GOLDS_TS, ROBLD_TS, TDBIN_TS,
+//! entries, cross-identified with JPL DSN 810-005 module 301K, table 2): USUDA_TS, GOLDS_TS, ROBLD_TS, TDBIN_TS,
 //! GBANK_TS, embedded from `data/vsop_tracking_stations.csv`. Their coordinates are 1997-era
 //! with no velocities (metre-level, adequate for visibility). No documented elevation limit
 //! was found for these stations, so the default is [`DEFAULT_TRACKING_ELEVATION_LIMIT_DEG`]

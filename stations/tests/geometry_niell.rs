@@ -1,4 +1,5 @@
-//! Niell (1996) mapping functions against the check values of `shared/data/README.md` §2.
+//! Niell (1996) mapping functions against check values computed from Niell's tables 3 and 4
+//! (JGR 101(B2), 3227-3246), the coefficients RTKLIB's `nmf()` uses.
 
 use stations::niell::{hydrostatic_mapping, wet_mapping};
 

@@ -1,4 +1,5 @@
-//! Kepler orbits against Vallado's worked examples (`shared/data/README.md` §7) and the
+//! Kepler orbits against Vallado's worked examples (*Fundamentals of Astrodynamics and
+//! Applications*, example 2-4) and the
 //! VSOP-2 orbit of table 4-2 against its defining numbers.
 
 use nalgebra::Vector3;
@@ -20,7 +21,7 @@ fn rel(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
 
 #[test]
 fn vallado_example_2_4_kepler_propagation() {
-    // Elements of Vallado example 2-4 as listed in shared/data/README.md §7 (mu = 398600.4418).
+    // Elements of Vallado example 2-4 (mu = 398600.4418 km^3/s^2).
     let deg = std::f64::consts::PI / 180.0;
     let orbit = KeplerOrbit::from_elements(
         KeplerElements {

@@ -64,7 +64,7 @@ fn sun_direction_matches_skyfield_de421() {
 
 #[test]
 fn sun_matches_almanac_low_precision_check_value() {
-    // shared/data/README.md section 6a: JD 2451545.0 (TT here; 2000-01-01 11:58:55.816 UTC)
+    // The Astronomical Almanac, section C, low-precision Sun: JD 2451545.0 (TT here; 2000-01-01 11:58:55.816 UTC)
     // gives RA 281.2858 deg, Dec -23.0334 deg, R 0.983306 AU. The formula is of date and
     // includes aberration (~0.0057 deg), its own precision is 0.01 deg: tolerance 0.02 deg.
     let epoch = ObservingEpoch::parse_utc("2000-01-01T11:58:55.816 UTC").expect("epoch");
