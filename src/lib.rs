@@ -8,6 +8,7 @@ pub mod budget_cmd;
 pub mod calibrators_cmd;
 pub mod config;
 pub mod export;
+pub mod interrupt;
 pub mod live;
 pub mod output;
 pub mod pipeline;

@@ -26,7 +26,7 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -41,6 +41,7 @@ use recordings::wire::{CalibratedBatch, FringeBatch, StreamMessage, decode};
 use recordings::{RunHeader, StaticDraw, StationInfo, StationSample};
 
 use crate::config::{self, Settings};
+use crate::interrupt::{self, Signal};
 use crate::record::RecordingSession;
 use crate::stages::{CalibratorStage, CorrelatorStage, Emitted, Stream, Taps};
 
@@ -110,18 +111,36 @@ impl StageArgs {
 
 /// Set when the orchestrator says `abort` or closes our standard input.
 static STOP: AtomicBool = AtomicBool::new(false);
+/// The last second of the stream this stage process reached (`u32::MAX`: none yet).
+static POSITION: AtomicU32 = AtomicU32::new(u32::MAX);
+/// Whether this stage process is waiting for a subscriber to take, or for a message to come.
+static WAITING: AtomicBool = AtomicBool::new(false);
+/// How often a streaming stage tells the orchestrator where it is.
+const HEARTBEAT: Duration = Duration::from_millis(200);
 
-/// Whether this stage process was stopped by the orchestrator (it then exits quietly: the
-/// orchestrator reports the stage that caused the stop).
+/// Whether this stage process was stopped by the orchestrator or by SIGTERM (it then exits
+/// quietly: the orchestrator reports the stage that caused the stop, or the signal).
 pub fn was_stopped() -> bool {
-    STOP.load(Ordering::Relaxed)
+    stop_asked()
+}
+
+/// The orchestrator's `abort`, the end of its commands, or a SIGTERM to this process. (A
+/// SIGINT is not a reason: Ctrl-C reaches the whole process group, and the orchestrator then
+/// stops every stage itself, in order.)
+fn stop_asked() -> bool {
+    STOP.load(Ordering::Relaxed) || interrupt::received() == Some(Signal::Term)
 }
 
 fn stopped() -> Result<()> {
-    if STOP.load(Ordering::Relaxed) {
+    if stop_asked() {
         bail!("stopped by the orchestrator");
     }
     Ok(())
+}
+
+/// Note that the stream reached second `t_s`.
+fn reached(t_s: u32) {
+    POSITION.store(t_s, Ordering::Relaxed);
 }
 
 /// The orchestrator's commands, read on a thread; `abort` and end of input set [`STOP`].
@@ -159,6 +178,31 @@ impl Control {
                 }
             }
         }
+    }
+
+    /// Wait for `go`, then report `progress <t> <busy|waiting>` every [`HEARTBEAT`] until
+    /// the process ends: a stage that stops reporting is stopped or frozen, one that reports
+    /// `busy` without advancing is stuck, and those that wait are its victims.
+    fn go(&self) -> Result<()> {
+        self.expect("go")?;
+        std::thread::spawn(|| {
+            loop {
+                std::thread::sleep(HEARTBEAT);
+                let t = match POSITION.load(Ordering::Relaxed) {
+                    u32::MAX => "-".to_string(),
+                    t => t.to_string(),
+                };
+                let state = if WAITING.load(Ordering::Relaxed) {
+                    "waiting"
+                } else {
+                    "busy"
+                };
+                if say(&format!("progress {t} {state}")).is_err() {
+                    break;
+                }
+            }
+        });
+        Ok(())
     }
 }
 
@@ -236,9 +280,10 @@ impl Ipc {
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
             .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
-                if STOP.load(Ordering::Relaxed) || info.elapsed_time > SEND_TIMEOUT {
+                if stop_asked() || info.elapsed_time > SEND_TIMEOUT {
                     BackpressureAction::DiscardDataAndFail
                 } else {
+                    WAITING.store(true, Ordering::Relaxed);
                     // A full subscriber: wait for it without spinning a core.
                     if info.retries > 64 {
                         std::thread::sleep(Duration::from_micros(100));
@@ -321,7 +366,7 @@ impl Outbox {
             .map_err(|e| anyhow!("{:?}: no shared memory for a sample: {e:?}", self.stream))?;
         let sample = sample.write_from_slice(&bytes);
         sample.send().map_err(|e| {
-            if STOP.load(Ordering::Relaxed) {
+            if stop_asked() {
                 anyhow!("stopped by the orchestrator")
             } else {
                 anyhow!(
@@ -330,6 +375,7 @@ impl Outbox {
                 )
             }
         })?;
+        WAITING.store(false, Ordering::Relaxed);
         Ok(())
     }
 
@@ -411,6 +457,7 @@ impl Inbox {
                 );
             }
             self.next_seq += 1;
+            WAITING.store(false, Ordering::Relaxed);
             let mut bytes = std::mem::take(&mut self.partial);
             bytes.extend_from_slice(&p[FRAME..]);
             return Ok(Some(Frame { seq, t_s, bytes }));
@@ -467,6 +514,7 @@ fn drain(inputs: &mut [Inbox], mut take: impl FnMut(Stream, Frame) -> Result<()>
 
 /// Back off while nothing arrives: yield first, then sleep up to a millisecond.
 fn pause(idle: &mut u32) {
+    WAITING.store(true, Ordering::Relaxed);
     *idle += 1;
     if *idle < 16 {
         std::thread::yield_now();
@@ -532,21 +580,6 @@ impl Fault {
     }
 }
 
-/// Report progress every 600 s of a stream.
-struct Progress {
-    next: u32,
-}
-
-impl Progress {
-    fn at(&mut self, t_s: u32) -> Result<()> {
-        if t_s >= self.next {
-            say(&format!("progress {t_s}"))?;
-            self.next = t_s + 600;
-        }
-        Ok(())
-    }
-}
-
 /// What a station process reports when it is ready.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct StationReady {
@@ -555,14 +588,25 @@ struct StationReady {
     shared: Vec<StaticDraw>,
 }
 
-/// Run one stage process (`aris stage ...`).
+/// Run one stage process (`aris stage ...`). SIGINT is ignored (the orchestrator stops the
+/// stages); SIGTERM stops the stage as `abort` does, and once its resources are released
+/// (its recording closed, its shared memory given back) it dies of the signal, so that the
+/// orchestrator sees and names a stage killed by SIGTERM as before.
 pub fn run_stage(args: &StageArgs) -> Result<()> {
+    interrupt::install().context("installing the signal handlers")?;
+    let outcome = stage(args);
+    if interrupt::received() == Some(Signal::Term) {
+        interrupt::die_of(Signal::Term);
+    }
+    outcome
+}
+
+fn stage(args: &StageArgs) -> Result<()> {
     let control = Control::start();
     let (s, _) = load_settings(&args.dir)?;
     let ipc = Ipc::new(&args.run_id)?;
     let n = n_stations(&s);
     let fault = Fault::from_env(&args.describe());
-    let mut progress = Progress { next: 0 };
     match args.kind {
         StageKind::Station => {
             let index = args
@@ -581,10 +625,11 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
             ))?;
             control.expect("subscribe")?;
             say("subscribed")?;
-            control.expect("go")?;
+            control.go()?;
             for t in 0..s.duration_s {
+                stopped()?;
                 fault.at(t);
-                progress.at(t)?;
+                reached(t);
                 out.send(&station.sample(t))?;
             }
             out.end()?;
@@ -597,11 +642,11 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                 .map(|i| ipc.subscriber(Stream::Station(i)))
                 .collect::<Result<Vec<_>>>()?;
             say("subscribed")?;
-            control.expect("go")?;
+            control.go()?;
             let mut correlator = CorrelatorStage::new(&s, n)?;
             for t in 0..s.duration_s {
                 fault.at(t);
-                progress.at(t)?;
+                reached(t);
                 let mut second = Vec::with_capacity(n);
                 for inbox in &mut inputs {
                     let sample: StationSample = inbox.recv_message()?.ok_or_else(|| {
@@ -630,11 +675,11 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
             control.expect("subscribe")?;
             let mut input = ipc.subscriber(Stream::Fringes)?;
             say("subscribed")?;
-            control.expect("go")?;
+            control.go()?;
             let mut calibrator = CalibratorStage::new(&s, &load_header(&args.dir)?)?;
             while let Some(batch) = input.recv_message::<FringeBatch>()? {
                 fault.at(batch.t_s);
-                progress.at(batch.t_s)?;
+                reached(batch.t_s);
                 let (a, b) = calibrator.batch(batch)?;
                 solutions.send(&a)?;
                 calibrated.send(&b)?;
@@ -655,7 +700,7 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                 .map(|st| ipc.subscriber(st))
                 .collect::<Result<_>>()?;
             say("subscribed")?;
-            control.expect("go")?;
+            control.go()?;
             let t0 = Instant::now();
             let export = match &args.export {
                 Some(text) => {
@@ -676,7 +721,7 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                         .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?)?,
                     Stream::Calibrated => {
                         let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
-                        progress.at(b.t_s)?;
+                        reached(b.t_s);
                         taps.imaging.add(&b)?;
                     }
                     Stream::Solutions => {}
@@ -701,7 +746,7 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
                 .map(|st| ipc.subscriber(st))
                 .collect::<Result<_>>()?;
             say("subscribed")?;
-            control.expect("go")?;
+            control.go()?;
             let mut session = RecordingSession::create(
                 &args.dir.join(RECORDING),
                 &header,
@@ -710,7 +755,7 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
             let outcome = drain(&mut inputs, |stream, f| {
                 fault.at(f.t_s);
                 if stream == Stream::Fringes {
-                    progress.at(f.t_s)?;
+                    reached(f.t_s);
                 }
                 session.write(&Emitted {
                     stream,
@@ -762,6 +807,11 @@ fn stage_timeout() -> Duration {
         .map_or(Duration::from_secs(120), Duration::from_secs_f64)
 }
 
+/// How often the orchestrator looks at the clock and for a signal while no stage speaks.
+const TICK: Duration = Duration::from_millis(50);
+/// How long stopped stages get to exit before they are killed.
+const GRACE: Duration = Duration::from_secs(2);
+
 /// Remove the shared-memory resources of this run's dead nodes.
 pub fn cleanup_dead_nodes(run_id: &str) -> Result<usize> {
     let config = ipc_config(run_id)?;
@@ -778,39 +828,137 @@ pub fn cleanup_dead_nodes(run_id: &str) -> Result<usize> {
     Ok(removed)
 }
 
-/// Remove what is left of this run's iceoryx2 files (its per-run prefix) once every stage
-/// process has exited: the shared-memory segments in /dev/shm and the files under the
-/// iceoryx2 root folder. Returns how many were removed.
-pub fn remove_run_files(run_id: &str) -> usize {
-    let prefix = format!("aris_{run_id}_");
-    let mut removed = 0;
-    let mut folders = vec![PathBuf::from("/dev/shm")];
-    let root = PathBuf::from(Config::default().global.root_path().to_string());
-    for sub in ["", "services", "nodes"] {
-        folders.push(root.join(sub));
+/// The folders where iceoryx2 keeps the files of runs: /dev/shm, its root folder, the
+/// services' and the nodes' folders, and each node's own folder in the latter (named by the
+/// node's id, not by the run: the files in it carry the run's prefix).
+fn ipc_folders() -> Vec<PathBuf> {
+    let global = Config::default().global;
+    let root = PathBuf::from(global.root_path().to_string());
+    let nodes = PathBuf::from(global.node_dir().to_string());
+    let mut folders = vec![
+        PathBuf::from("/dev/shm"),
+        root,
+        PathBuf::from(global.service_dir().to_string()),
+        nodes.clone(),
+    ];
+    if let Ok(entries) = std::fs::read_dir(&nodes) {
+        let mut inside: Vec<PathBuf> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.is_dir())
+            .collect();
+        inside.sort();
+        folders.extend(inside);
     }
-    for folder in folders {
+    folders
+}
+
+/// Every iceoryx2 file (or folder) of the run `run_id` (its per-run prefix).
+fn run_files(run_id: &str) -> Vec<PathBuf> {
+    let prefix = format!("aris_{run_id}_");
+    let mut found = Vec::new();
+    for folder in ipc_folders() {
         let Ok(entries) = std::fs::read_dir(&folder) else {
             continue;
         };
-        for entry in entries.flatten() {
-            if entry.file_name().to_string_lossy().starts_with(&prefix) {
-                let path = entry.path();
-                let gone = if path.is_dir() {
-                    std::fs::remove_dir_all(&path)
-                } else {
-                    std::fs::remove_file(&path)
-                };
-                if gone.is_ok() {
-                    removed += 1;
-                }
+        found.extend(
+            entries
+                .flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+                .map(|e| e.path()),
+        );
+    }
+    found
+}
+
+/// Remove what is left of this run's iceoryx2 files (its per-run prefix) once every stage
+/// process has exited: the shared-memory segments in /dev/shm, the files under the iceoryx2
+/// root folder and in the nodes' own folders (which go too once emptied). Returns how many
+/// were removed.
+pub fn remove_run_files(run_id: &str) -> usize {
+    let nodes = PathBuf::from(Config::default().global.node_dir().to_string());
+    let mut removed = 0;
+    for path in run_files(run_id) {
+        let gone = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        if gone.is_ok() {
+            removed += 1;
+            // A node's folder: removed only if nothing else is left in it.
+            if let Some(parent) = path.parent()
+                && parent.parent() == Some(nodes.as_path())
+            {
+                std::fs::remove_dir(parent).ok();
             }
         }
     }
     removed
 }
 
-/// `aris run --live`: start, watch and finish every stage process; the summary text.
+/// The run id in the name of an iceoryx2 file of a live run (`aris_<pid>x<hex>_...`), and
+/// the PID of its orchestrator.
+fn run_of(file_name: &str) -> Option<(String, u32)> {
+    let id = file_name.strip_prefix("aris_")?.split('_').next()?;
+    let (pid, nanos) = id.split_once('x')?;
+    let pid = pid.parse().ok()?;
+    (!nanos.is_empty() && nanos.chars().all(|c| c.is_ascii_hexdigit()))
+        .then(|| (id.to_string(), pid))
+}
+
+/// Whether some process, of any user, runs a stage of `run_id` or has the PID `pid`.
+fn run_alive(run_id: &str, pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    if !proc.is_dir() || proc.join(pid.to_string()).exists() {
+        return true;
+    }
+    let needle = format!("\0--run-id\0{run_id}\0");
+    let Ok(entries) = std::fs::read_dir(proc) else {
+        return true;
+    };
+    entries.flatten().any(|e| {
+        std::fs::read(e.path().join("cmdline"))
+            .is_ok_and(|c| String::from_utf8_lossy(&c).contains(&needle))
+    })
+}
+
+/// Remove the iceoryx2 files that live runs which are verifiably dead left behind (an
+/// orchestrator killed by SIGKILL cannot clean up): runs whose orchestrator PID is gone and
+/// no process of which runs a stage. Returns their run ids and how many files went.
+pub fn remove_dead_runs() -> (Vec<String>, usize) {
+    let mut runs: BTreeMap<String, u32> = BTreeMap::new();
+    for folder in ipc_folders() {
+        let Ok(entries) = std::fs::read_dir(&folder) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            if let Some((id, pid)) = run_of(&entry.file_name().to_string_lossy()) {
+                runs.insert(id, pid);
+            }
+        }
+    }
+    let mut cleaned = Vec::new();
+    let mut files = 0;
+    for (id, pid) in runs {
+        if run_alive(&id, pid) {
+            continue;
+        }
+        let before = run_files(&id).len();
+        cleanup_dead_nodes(&id).ok();
+        remove_run_files(&id);
+        let gone = before.saturating_sub(run_files(&id).len());
+        if gone > 0 {
+            cleaned.push(id);
+            files += gone;
+        }
+    }
+    (cleaned, files)
+}
+
+/// `aris run --live`: start, watch and finish every stage process; the summary text. A
+/// SIGINT or SIGTERM (see [`crate::interrupt`]) stops every stage and ends in
+/// [`interrupt::Interrupted`].
 pub fn run_live(
     s: &Settings,
     config_toml: &str,
@@ -818,6 +966,14 @@ pub fn run_live(
     progress: bool,
     export: crate::export::ExportKinds,
 ) -> Result<String> {
+    let (dead, files) = remove_dead_runs();
+    if !dead.is_empty() {
+        eprintln!(
+            "aris: removed {files} shared-memory file(s) left by {} dead live run(s): {}",
+            dead.len(),
+            dead.join(", ")
+        );
+    }
     let staging = crate::output::Staging::begin(out)?;
     let dir = staging.dir().to_path_buf();
     std::fs::write(dir.join("config.toml"), config_toml)?;
@@ -851,6 +1007,7 @@ pub fn run_live(
     let mut procs: Vec<StageProcess> = Vec::new();
     let spawned = (|| -> Result<()> {
         for (k, (kind, index, name)) in kinds.iter().enumerate() {
+            interrupt::check()?;
             let mut cmd = Command::new(&exe);
             cmd.arg("stage")
                 .arg("--kind")
@@ -896,16 +1053,21 @@ pub fn run_live(
     })();
     drop(tx);
     let bar = crate::pipeline::progress_bar(s.duration_s, progress);
-    let outcome = spawned.and_then(|()| orchestrate(s, config_toml, &dir, &mut procs, &rx, &bar));
-    bar.finish_and_clear();
-    match outcome {
-        Ok(()) => {
+    let outcome = spawned
+        .and_then(|()| orchestrate(s, config_toml, &dir, &mut procs, &rx, &bar))
+        .and_then(|()| {
             for p in &mut procs {
                 let status = p.child.wait()?;
                 if !status.success() {
                     bail!("the {} process exited with {status}", p.name);
                 }
             }
+            // A signal after the last stage ended still stops the run.
+            Ok(interrupt::check()?)
+        });
+    bar.finish_and_clear();
+    match outcome {
+        Ok(()) => {
             cleanup_dead_nodes(&run_id)?;
             remove_run_files(&run_id);
             let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap_or_default();
@@ -919,7 +1081,7 @@ pub fn run_live(
                 p.tell("abort");
                 p.stdin = None;
             }
-            let deadline = Instant::now() + Duration::from_secs(3);
+            let deadline = Instant::now() + GRACE;
             for p in &mut procs {
                 while Instant::now() < deadline && matches!(p.child.try_wait(), Ok(None)) {
                     std::thread::sleep(Duration::from_millis(20));
@@ -931,18 +1093,94 @@ pub fn run_live(
             }
             cleanup_dead_nodes(&run_id).ok();
             remove_run_files(&run_id);
-            let recording = dir.join(RECORDING);
-            let kept = out.with_file_name(format!(
-                "{}.failed.mcap",
-                out.file_name()
-                    .map_or("run".into(), |n| n.to_string_lossy().into_owned())
-            ));
-            let note = if recording.exists() && std::fs::rename(&recording, &kept).is_ok() {
-                format!("; what was recorded until then is in {}", kept.display())
-            } else {
-                String::new()
-            };
+            let note = keep_failed_recording(&dir, out);
+            // The signal, not what it made a stage say, is the reason.
+            if let Err(stop) = interrupt::check() {
+                return Err(stop.with_note(note).into());
+            }
             Err(anyhow!("live run failed: {e:#}{note}"))
+        }
+    }
+}
+
+/// Move the recording of a failed run out of its staging folder `dir`, next to `out` as
+/// `<out>.failed.mcap`, before the folder goes; what to add to the error message (nothing
+/// if there was no recording).
+pub fn keep_failed_recording(dir: &Path, out: &Path) -> String {
+    let recording = dir.join(RECORDING);
+    let kept = out.with_file_name(format!(
+        "{}.failed.mcap",
+        out.file_name()
+            .map_or("run".into(), |n| n.to_string_lossy().into_owned())
+    ));
+    if recording.exists() && std::fs::rename(&recording, &kept).is_ok() {
+        format!("; what was recorded until then is in {}", kept.display())
+    } else {
+        String::new()
+    }
+}
+
+/// What the orchestrator knows of a stage once the run streams.
+struct Watch {
+    /// The last second of the stream it reported.
+    at: Option<u64>,
+    /// Whether it said it waits (for a message, or for a subscriber to take one).
+    waiting: bool,
+    /// When it last said anything.
+    heard: Instant,
+}
+
+/// The stages to name when the run stopped making progress: while streaming, those that
+/// have gone silent (stopped, frozen) or say they are busy without advancing; the others
+/// only wait for them.
+fn hung(
+    phase: u8,
+    procs: &[StageProcess],
+    ready: &BTreeMap<usize, Option<StationReady>>,
+    subscribed: &[bool],
+    watch: &[Watch],
+    silence: Duration,
+) -> String {
+    let names = |pick: &dyn Fn(usize) -> bool| -> String {
+        (0..procs.len())
+            .filter(|&k| pick(k))
+            .map(|k| procs[k].name.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match phase {
+        0 => format!("still starting: {}", names(&|k| !ready.contains_key(&k))),
+        1 => format!("still subscribing: {}", names(&|k| !subscribed[k])),
+        _ => {
+            let at = |w: &Watch| match w.at {
+                Some(t) => format!("at {t} s"),
+                None => "before its first second".to_string(),
+            };
+            let running: Vec<usize> = (0..procs.len()).filter(|&k| !procs[k].done).collect();
+            let mut culprits = Vec::new();
+            for &k in &running {
+                let w = &watch[k];
+                if w.heard.elapsed() > silence {
+                    culprits.push(format!(
+                        "the {} does not respond ({})",
+                        procs[k].name,
+                        at(w)
+                    ));
+                } else if !w.waiting {
+                    culprits.push(format!("the {} is stuck ({})", procs[k].name, at(w)));
+                }
+            }
+            if culprits.is_empty() {
+                let all: Vec<String> = running
+                    .iter()
+                    .map(|&k| format!("{} {}", procs[k].name, at(&watch[k])))
+                    .collect();
+                format!("every stage waits for another: {}", all.join(", "))
+            } else if culprits.len() < running.len() {
+                format!("{}; the other stages wait", culprits.join("; "))
+            } else {
+                culprits.join("; ")
+            }
         }
     }
 }
@@ -957,39 +1195,36 @@ fn orchestrate(
     bar: &indicatif::ProgressBar,
 ) -> Result<()> {
     let timeout = stage_timeout();
+    // A stage that has not spoken for this long (several heartbeats) is not running.
+    let silence = (timeout / 2).clamp(HEARTBEAT * 3, Duration::from_secs(2));
     let n = n_stations(s);
     let mut ready: BTreeMap<usize, Option<StationReady>> = BTreeMap::new();
-    let mut subscribed = 0usize;
+    let mut subscribed = vec![false; procs.len()];
     let mut done = 0usize;
     let mut phase = 0; // 0 ready, 1 subscribed, 2 streaming
-    let mut last: Vec<Option<u64>> = vec![None; procs.len()];
+    let mut watch: Vec<Watch> = procs
+        .iter()
+        .map(|_| Watch {
+            at: None,
+            waiting: false,
+            heard: Instant::now(),
+        })
+        .collect();
+    let mut advanced = Instant::now();
     let imager = procs.len() - 2;
     loop {
-        let said = match rx.recv_timeout(timeout) {
+        interrupt::check()?;
+        let said = match rx.recv_timeout(TICK) {
             Ok(x) => x,
             Err(RecvTimeoutError::Timeout) => {
-                let waiting: Vec<String> = match phase {
-                    0 => procs
-                        .iter()
-                        .enumerate()
-                        .filter(|(k, _)| !ready.contains_key(k))
-                        .map(|(_, p)| p.name.clone())
-                        .collect(),
-                    _ => procs
-                        .iter()
-                        .zip(&last)
-                        .filter(|(p, _)| !p.done)
-                        .map(|(p, t)| match t {
-                            Some(t) => format!("{} at {t} s", p.name),
-                            None => format!("{} not started", p.name),
-                        })
-                        .collect(),
-                };
-                bail!(
-                    "no progress for {:.0} s: a stage hangs (still running: {})",
-                    timeout.as_secs_f64(),
-                    waiting.join(", ")
-                );
+                if advanced.elapsed() >= timeout {
+                    bail!(
+                        "no progress for {:.0} s: a stage hangs: {}",
+                        timeout.as_secs_f64(),
+                        hung(phase, procs, &ready, &subscribed, &watch, silence)
+                    );
+                }
+                continue;
             }
             Err(RecvTimeoutError::Disconnected) => bail!("every stage process is gone"),
         };
@@ -1001,7 +1236,11 @@ fn orchestrate(
                 }
             }
             Said::Line(k, line) => {
+                watch[k].heard = Instant::now();
                 let (word, rest) = line.split_once(' ').unwrap_or((line.as_str(), ""));
+                if word != "progress" {
+                    advanced = Instant::now();
+                }
                 match word {
                     "ready" => {
                         let info = if k < n {
@@ -1038,8 +1277,8 @@ fn orchestrate(
                         }
                     }
                     "subscribed" => {
-                        subscribed += 1;
-                        if subscribed == procs.len() {
+                        subscribed[k] = true;
+                        if subscribed.iter().all(|&x| x) {
                             phase = 2;
                             for p in procs.iter_mut() {
                                 p.tell("go");
@@ -1047,12 +1286,19 @@ fn orchestrate(
                         }
                     }
                     "progress" => {
-                        if let Ok(t) = rest.trim().parse::<u64>() {
-                            last[k] = Some(t);
-                            if k == imager {
+                        let mut parts = rest.split_whitespace();
+                        let t = parts.next().and_then(|t| t.parse::<u64>().ok());
+                        let w = &mut watch[k];
+                        if t > w.at {
+                            w.at = t;
+                            advanced = Instant::now();
+                            if k == imager
+                                && let Some(t) = t
+                            {
                                 bar.set_position(t);
                             }
                         }
+                        w.waiting = parts.next() == Some("waiting");
                     }
                     "done" => {
                         procs[k].done = true;

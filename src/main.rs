@@ -755,6 +755,10 @@ fn main() -> ExitCode {
             live: live_run,
             export,
         } => {
+            if let Err(e) = aris::interrupt::install() {
+                eprintln!("aris: installing the signal handlers: {e}");
+                return ExitCode::FAILURE;
+            }
             let loaded = config::load(&Sources {
                 presets: &preset,
                 file: config.as_deref(),
@@ -791,10 +795,16 @@ fn main() -> ExitCode {
                     println!("results in {}", out.display());
                     ExitCode::SUCCESS
                 }
-                Err(e) => {
-                    eprintln!("aris: {e:#}");
-                    ExitCode::FAILURE
-                }
+                Err(e) => match e.downcast_ref::<aris::interrupt::Interrupted>() {
+                    Some(stop) => {
+                        eprintln!("aris: {stop}");
+                        ExitCode::from(stop.signal.exit_code())
+                    }
+                    None => {
+                        eprintln!("aris: {e:#}");
+                        ExitCode::FAILURE
+                    }
+                },
             }
         }
     }
@@ -835,9 +845,14 @@ fn run_in_process(
     if let Some(r) = recorder {
         r.finish(result.is_ok()).context("recording")?;
     }
+    if let Err(stop) = aris::interrupt::check() {
+        let note = live::keep_failed_recording(staging.dir(), out);
+        return Err(stop.with_note(note).into());
+    }
     let result = result.context("the simulation failed")?;
     output::write_results_with(staging.dir(), settings, &result, export)
         .context("writing the results failed")?;
+    aris::interrupt::check()?;
     staging.commit()?;
     Ok(report::summary_text(settings, &result))
 }

@@ -314,7 +314,7 @@ pub fn plan_array(s: &Settings) -> Result<PlannedArray> {
                     let mut done = Vec::new();
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= n {
+                        if i >= n || crate::interrupt::received().is_some() {
                             break done;
                         }
                         done.push((i, plan.station(i).map_err(anyhow::Error::from)));
@@ -327,6 +327,7 @@ pub fn plan_array(s: &Settings) -> Result<PlannedArray> {
             .flat_map(|h| h.join().unwrap_or_default())
             .collect()
     });
+    crate::interrupt::check()?;
     if all.len() != n {
         return Err(anyhow!("a station-planning thread panicked"));
     }
@@ -599,6 +600,7 @@ pub fn stream(
                 }
                 None => {
                     for t in 0..duration {
+                        crate::interrupt::check()?;
                         let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
                         for sample in &batch {
                             emit(&sink_p, Stream::Station(sample.station), sample)?;
