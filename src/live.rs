@@ -10,11 +10,16 @@
 //! 2. the orchestrator writes the run header to `header.json` and sends `subscribe`; every
 //!    stage creates its subscribers, connects them, prints `subscribed`;
 //! 3. the orchestrator sends `go` (the handshake that cures iceoryx2's start-up loss);
-//! 4. stages stream; the imager prints `progress <t>`; each prints `done` and exits 0.
+//! 4. stages stream, each printing `progress <t> <busy|waiting>` every 200 ms (the last
+//!    second it reached, and whether it waits for a message or for a subscriber); each prints
+//!    `done` and exits 0.
 //!
 //! `abort` (or the end of its standard input) stops a stage at once. The orchestrator sends
-//! it to every stage when one dies, fails, or stops making progress, then kills what is left
-//! and removes the shared-memory resources of the dead.
+//! it to every stage when one dies, fails, or stops making progress (naming the stage that
+//! went silent or is busy without advancing), or when it receives SIGINT or SIGTERM
+//! ([`crate::interrupt`]); it then kills what is left and removes the shared-memory
+//! resources of the dead. A live run also removes, before it starts, the files that runs
+//! which are verifiably dead left behind (an orchestrator killed by SIGKILL).
 //!
 //! Streams: one service per stream, named `aris/<run id>/<stream>`, with a per-run file
 //! prefix, so that concurrent runs never meet. Each sample is a 16-byte frame header
