@@ -818,7 +818,7 @@ const TICK: Duration = Duration::from_millis(50);
 const GRACE: Duration = Duration::from_secs(2);
 
 /// Remove the shared-memory resources of this run's dead nodes.
-pub fn cleanup_dead_nodes(run_id: &str) -> Result<usize> {
+fn cleanup_dead_nodes(run_id: &str) -> Result<usize> {
     let config = ipc_config(run_id)?;
     let mut removed = 0;
     Node::<ipc::Service>::list(&config, |state| {
@@ -876,11 +876,39 @@ fn run_files(run_id: &str) -> Vec<PathBuf> {
     found
 }
 
-/// Remove what is left of this run's iceoryx2 files (its per-run prefix) once every stage
-/// process has exited: the shared-memory segments in /dev/shm, the files under the iceoryx2
-/// root folder and in the nodes' own folders (which go too once emptied). Returns how many
-/// were removed.
-pub fn remove_run_files(run_id: &str) -> usize {
+/// Remove everything the run `run_id` left in iceoryx2's folders once none of its processes
+/// runs: iceoryx2's own clean-up of its dead nodes, every file with the run's prefix, and the
+/// nodes' own folders once emptied (named by node id, which the run's node-monitor files in
+/// the nodes' folder carry: a stage killed as it starts can leave such a folder empty).
+/// Returns how many files were removed besides iceoryx2's clean-up.
+pub fn remove_run(run_id: &str) -> Result<usize> {
+    let nodes = PathBuf::from(Config::default().global.node_dir().to_string());
+    let prefix = format!("aris_{run_id}_");
+    let node_ids: Vec<String> = std::fs::read_dir(&nodes)
+        .map(|entries| {
+            entries
+                .flatten()
+                .filter_map(|e| {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    let id = name.strip_prefix(&prefix)?.split('.').next()?.to_string();
+                    (!id.is_empty() && id.chars().all(|c| c.is_ascii_digit())).then_some(id)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let dead = cleanup_dead_nodes(run_id);
+    let removed = remove_run_files(run_id);
+    for id in node_ids {
+        // Only if empty: a folder with anything else in it stays.
+        std::fs::remove_dir(nodes.join(id)).ok();
+    }
+    dead.map(|_| removed)
+}
+
+/// Remove what is left of this run's iceoryx2 files (its per-run prefix): the shared-memory
+/// segments in /dev/shm, the files under the iceoryx2 root folder and in the nodes' own
+/// folders (which go too once emptied). Returns how many were removed.
+fn remove_run_files(run_id: &str) -> usize {
     let nodes = PathBuf::from(Config::default().global.node_dir().to_string());
     let mut removed = 0;
     for path in run_files(run_id) {
@@ -950,8 +978,7 @@ pub fn remove_dead_runs() -> (Vec<String>, usize) {
             continue;
         }
         let before = run_files(&id).len();
-        cleanup_dead_nodes(&id).ok();
-        remove_run_files(&id);
+        remove_run(&id).ok();
         let gone = before.saturating_sub(run_files(&id).len());
         if gone > 0 {
             cleaned.push(id);
@@ -1073,8 +1100,7 @@ pub fn run_live(
     bar.finish_and_clear();
     match outcome {
         Ok(()) => {
-            cleanup_dead_nodes(&run_id)?;
-            remove_run_files(&run_id);
+            remove_run(&run_id)?;
             let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap_or_default();
             std::fs::remove_file(dir.join("summary.txt")).ok();
             std::fs::remove_file(dir.join("header.json")).ok();
@@ -1096,8 +1122,7 @@ pub fn run_live(
                 }
                 p.child.wait().ok();
             }
-            cleanup_dead_nodes(&run_id).ok();
-            remove_run_files(&run_id);
+            remove_run(&run_id).ok();
             let note = keep_failed_recording(&dir, out);
             // The signal, not what it made a stage say, is the reason.
             if let Err(stop) = interrupt::check() {

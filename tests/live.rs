@@ -412,6 +412,33 @@ fn kill_9_of_the_recorder_leaves_a_recording_readable_to_its_last_chunk() {
 }
 
 #[test]
+fn kill_9_of_a_stage_in_its_start_up_leaves_nothing_behind() {
+    // A stage killed while it creates its iceoryx2 node and ports can leave files in the
+    // node's own folder (/tmp/iceoryx2/nodes/<node id>/), which the clean-up must find too.
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("kill-start");
+    let out = dir.join("x");
+    let child = start(&["--live"], &config(&dir, "10 min"), &out, &[]);
+    let pid = child.id();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let victim = loop {
+        if let Some(victim) = stage_pid(&dir, "--kind correlator") {
+            break victim;
+        }
+        assert!(Instant::now() < deadline, "the correlator never started");
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    kill("KILL", i64::from(victim));
+    let output = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{err}");
+    assert!(err.contains("the correlator process died"), "{err}");
+    assert!(!out.exists());
+    assert_clean(&dir, &[pid]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn sigterm_to_one_stage_is_a_failure_of_that_stage() {
     // The stage stops cleanly, then dies of the signal: the orchestrator names it.
     kill_stage(
