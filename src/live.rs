@@ -1,5 +1,6 @@
 //! `aris run --live`: one OS process per station, correlator, calibrator, imager and
-//! recorder, streaming over iceoryx2 shared-memory publish-subscribe (DESIGN.md).
+//! recorder, streaming over iceoryx2 shared-memory publish-subscribe (docs/ARCHITECTURE.md, "Live
+//! processes over iceoryx2").
 //!
 //! The stage processes are this same executable (`aris stage --kind ...`), started and
 //! watched by the orchestrator, which speaks to each over its standard input and output in
@@ -1133,20 +1134,13 @@ pub fn run_live(
     }
 }
 
-/// Move the recording of a failed run out of its staging folder `dir`, next to `out` as
-/// `<out>.failed.mcap`, before the folder goes; what to add to the error message (nothing
-/// if there was no recording).
+/// Move the recording of a failed run out of its staging folder `dir` to beside `out`
+/// ([`crate::output::keep_failed_recording`]); what to add to the error message (nothing if
+/// there was no recording).
 pub fn keep_failed_recording(dir: &Path, out: &Path) -> String {
-    let recording = dir.join(RECORDING);
-    let kept = out.with_file_name(format!(
-        "{}.failed.mcap",
-        out.file_name()
-            .map_or("run".into(), |n| n.to_string_lossy().into_owned())
-    ));
-    if recording.exists() && std::fs::rename(&recording, &kept).is_ok() {
-        format!("; what was recorded until then is in {}", kept.display())
-    } else {
-        String::new()
+    match crate::output::keep_failed_recording(dir, out) {
+        Some(kept) => format!("; what was recorded until then is in {}", kept.display()),
+        None => String::new(),
     }
 }
 

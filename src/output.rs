@@ -17,7 +17,8 @@
 //! - the old folder is moved aside before the new one moves in, and deleted only after;
 //! - staging folders left by a run that was killed (under the lock they are provably stale)
 //!   are removed by the next run to the same destination, a recording in them kept as
-//!   `NAME.failed.mcap`.
+//!   `NAME.failed.mcap` (as a failed or interrupted run keeps its own; an earlier one is never
+//!   replaced: the next is `NAME.failed-2.mcap`).
 
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions, TryLockError};
@@ -306,12 +307,9 @@ fn remove_stale_staging(out: &Path) -> Result<()> {
             continue;
         }
         let stale = entry.path();
-        let recording = stale.join(crate::live::RECORDING);
-        let kept = parent.join(format!("{name}.failed.mcap"));
-        let mut note = String::new();
-        if recording.is_file() && !kept.exists() && std::fs::rename(&recording, &kept).is_ok() {
-            note = format!("; its recording is kept as {}", kept.display());
-        }
+        let note = keep_failed_recording(&stale, out)
+            .map(|kept| format!("; its recording is kept as {}", kept.display()))
+            .unwrap_or_default();
         std::fs::remove_dir_all(&stale)
             .with_context(|| format!("removing the stale folder {}", stale.display()))?;
         eprintln!(
@@ -321,6 +319,25 @@ fn remove_stale_staging(out: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Move the recording of a run that failed or was stopped out of its staging folder `dir`
+/// to beside `out`: `NAME.failed.mcap`, or `NAME.failed-N.mcap` when an earlier failure's
+/// recording is there (never replaced). The kept file, if there was a recording to keep.
+pub fn keep_failed_recording(dir: &Path, out: &Path) -> Option<PathBuf> {
+    let recording = dir.join(crate::live::RECORDING);
+    if !recording.is_file() {
+        return None;
+    }
+    let name = base_name(out).ok()?;
+    let parent = parent_of(out);
+    (1..10_000)
+        .map(|n| match n {
+            1 => parent.join(format!("{name}.failed.mcap")),
+            n => parent.join(format!("{name}.failed-{n}.mcap")),
+        })
+        .find(|p| std::fs::symlink_metadata(p).is_err())
+        .filter(|kept| std::fs::rename(&recording, kept).is_ok())
 }
 
 fn staging(out: &Path) -> Result<PathBuf> {

@@ -1,5 +1,5 @@
 //! The one-process pipeline: every stage on its own thread, connected by bounded crossbeam
-//! channels (back-pressure, no loss), in the order of DESIGN.md:
+//! channels (back-pressure, no loss), in the order of docs/ARCHITECTURE.md, "Message flow":
 //!
 //! ```text
 //! stations --StationSample--> correlator --Fringe--> calibrator --CalibratedFringe--> imager

@@ -1,5 +1,6 @@
 //! The recorder: every stream of a run into one MCAP file ([`recordings::recording`]),
-//! checking each stream's sequence numbers on the way (a gap is an error, DESIGN.md).
+//! checking each stream's sequence numbers on the way (a gap is an error; docs/ARCHITECTURE.md,
+//! "No data loss").
 
 use std::collections::BTreeMap;
 use std::path::Path;
