@@ -60,6 +60,7 @@ impl Staging {
             std::fs::remove_dir_all(&dir).ok();
         }
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        register_staging(&dir);
         Ok(Staging {
             out: out.to_path_buf(),
             dir,
@@ -81,6 +82,7 @@ impl Staging {
         std::fs::rename(&self.dir, &self.out)
             .with_context(|| format!("moving the results into {}", self.out.display()))?;
         self.committed = true;
+        unregister_staging(&self.dir);
         Ok(())
     }
 }
@@ -89,6 +91,7 @@ impl Drop for Staging {
     fn drop(&mut self) {
         if !self.committed {
             std::fs::remove_dir_all(&self.dir).ok();
+            unregister_staging(&self.dir);
         }
     }
 }
@@ -129,4 +132,31 @@ pub fn write(out: &Path, s: &Settings, r: &RunResult) -> Result<()> {
     let staging = Staging::begin(out)?;
     write_results(staging.dir(), s, r)?;
     staging.commit()
+}
+
+/// The staging folders of this process not yet committed or dropped, for
+/// [`remove_unfinished_staging`].
+static UNFINISHED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn register_staging(dir: &Path) {
+    if let Ok(mut v) = UNFINISHED.lock() {
+        v.push(dir.to_path_buf());
+    }
+}
+
+fn unregister_staging(dir: &Path) {
+    if let Ok(mut v) = UNFINISHED.lock() {
+        v.retain(|d| d != dir);
+    }
+}
+
+/// Remove every staging folder this process began and has not committed: for a process
+/// that must end at once (out of memory), where no destructor runs. Never waits: if the
+/// registry is held (the failure happened while it was being changed) nothing is removed.
+pub fn remove_unfinished_staging() {
+    if let Ok(v) = UNFINISHED.try_lock() {
+        for dir in v.iter() {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
 }
