@@ -9,6 +9,7 @@ pub mod calibrators_cmd;
 pub mod config;
 pub mod export;
 pub mod live;
+pub mod memory;
 pub mod output;
 pub mod pipeline;
 pub mod plots;

@@ -14,6 +14,19 @@ use aris::{
     budget_cmd, calibrators_cmd, export, live, output, pipeline, replay, report, screen_cmd,
 };
 
+/// An allocation the system refuses ends the run with a message and without its unfinished
+/// results folder, instead of an abort (`aris::memory::Guarded`).
+#[global_allocator]
+static ALLOCATOR: aris::memory::Guarded = aris::memory::Guarded;
+
+/// The exit code of a run refused because its estimated memory does not fit
+/// (`aris::memory`), after saying so; None if it fits.
+fn too_large(result: Result<(), aris::memory::TooLarge>) -> Option<ExitCode> {
+    let e = result.err()?;
+    eprintln!("aris: {e}");
+    Some(ExitCode::from(EXIT_INPUT))
+}
+
 /// An elevation in degrees, above 0 and at most 90.
 fn parse_elevation(text: &str) -> Result<f64, String> {
     let v: f64 = text
@@ -587,6 +600,11 @@ fn main() -> ExitCode {
                 Ok(x) => x,
                 Err(e) => return input_error(&e),
             };
+            if let Some(code) =
+                too_large(aris::memory::check(&settings, aris::memory::Work::Stations))
+            {
+                return code;
+            }
             let result = screen_cmd::series(&settings, &station, component).and_then(|series| {
                 screen_cmd::write(&out, &settings, &series)?;
                 Ok(series)
@@ -649,6 +667,11 @@ fn main() -> ExitCode {
                     Ok(x) => x,
                     Err(e) => return input_error(&e),
                 };
+                if let Some(code) =
+                    too_large(aris::memory::check(&settings, aris::memory::Work::Stations))
+                {
+                    return code;
+                }
                 return match budget_cmd::compare_simulation(
                     &settings,
                     seeds,
@@ -766,6 +789,12 @@ fn main() -> ExitCode {
             if let Some(seed) = seed {
                 settings.seed = seed;
                 text = config::with_seed(&text, seed);
+            }
+            let work = aris::memory::Work::Run {
+                export: export.is_some_and(|k| k.fitsidi || k.uvfits),
+            };
+            if let Some(code) = too_large(aris::memory::check(&settings, work)) {
+                return code;
             }
             if let Err(e) = output::check_destination(&out) {
                 eprintln!("aris: {e}");
@@ -1072,6 +1101,20 @@ fn open_sweep(a: &SweepArgs) -> Result<(aris::sweep::Grid, PathBuf), ExitCode> {
         eprintln!("aris: {e}");
         ExitCode::from(EXIT_INPUT)
     };
+    // The largest simulation of the sweep, on every worker at once, must fit.
+    let fits = |grid: &sweep::Grid| {
+        let work = aris::memory::Work::Sweep {
+            threads: a.threads.unwrap_or_else(rayon::current_num_threads),
+        };
+        let largest = (0..grid.n_sims())
+            .filter_map(|i| grid.settings(&grid.sim(i)).ok())
+            .map(|(s, _)| aris::memory::estimate(&s, work))
+            .max_by(|x, y| x.bytes().total_cmp(&y.bytes()));
+        match largest.map(aris::memory::check_estimate) {
+            Some(Err(e)) => Err(fail(&e)),
+            _ => Ok(()),
+        }
+    };
     match (&a.resume, &a.preset, &a.config) {
         (Some(dir), _, _) => {
             if a.out.as_ref().is_some_and(|o| o != dir) {
@@ -1079,9 +1122,9 @@ fn open_sweep(a: &SweepArgs) -> Result<(aris::sweep::Grid, PathBuf), ExitCode> {
                     &"--resume continues the sweep in its own folder; leave out --out",
                 ));
             }
-            sweep::load_folder(dir)
-                .map(|g| (g, dir.clone()))
-                .map_err(|e| fail(&e))
+            let grid = sweep::load_folder(dir).map_err(|e| fail(&e))?;
+            fits(&grid)?;
+            Ok((grid, dir.clone()))
         }
         (None, preset, config) => {
             let loaded = match (preset, config) {
@@ -1101,6 +1144,7 @@ fn open_sweep(a: &SweepArgs) -> Result<(aris::sweep::Grid, PathBuf), ExitCode> {
                 }
             };
             let grid = loaded.map_err(|e| fail(&e))?;
+            fits(&grid)?;
             let dir = a
                 .out
                 .clone()
