@@ -131,13 +131,52 @@ impl std::fmt::Display for ConfigErrors {
             if n == 1 { "" } else { "s" }
         )?;
         for e in &self.0 {
-            writeln!(f, "  - {e}")?;
+            writeln!(f, "  - {}", clipped(&e.to_string()))?;
         }
         Ok(())
     }
 }
 
 impl std::error::Error for ConfigErrors {}
+
+/// Longest line of a message printed in full, bytes.
+const LINE_LIMIT: usize = 400;
+
+/// Every line of a message at most [`LINE_LIMIT`] bytes: a longer one keeps its start and its
+/// end (where the reason is) around its length. The values echoed are shortened where they
+/// are quoted ([`quantity::shown`]); this catches the rest (a huge key, the TOML parser's
+/// echo of a huge line).
+fn clipped(message: &str) -> String {
+    let floor = |i: usize| {
+        (0..=i)
+            .rev()
+            .find(|&k| message.is_char_boundary(k))
+            .unwrap_or(0)
+    };
+    let ceil = |i: usize| {
+        (i..=message.len())
+            .find(|&k| message.is_char_boundary(k))
+            .unwrap_or(message.len())
+    };
+    message
+        .split('\n')
+        .map(|line| {
+            if line.len() <= LINE_LIMIT {
+                return line.to_string();
+            }
+            let base = line.as_ptr() as usize - message.as_ptr() as usize;
+            let head = floor(base + LINE_LIMIT / 2) - base;
+            let tail = ceil(base + line.len() - LINE_LIMIT / 4) - base;
+            format!(
+                "{}… ({} bytes) …{}",
+                &line[..head],
+                line.len(),
+                &line[tail..]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
 
 impl From<ConfigError> for ConfigErrors {
     fn from(e: ConfigError) -> Self {
@@ -187,13 +226,32 @@ pub(crate) fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, Confi
         })
 }
 
-/// Merge `over` into `base`, refusing keys `base` does not have (see the module overview).
+/// Merge `over` into `base`, refusing keys `base` does not have (see the module overview);
+/// the first such key is the error.
 pub(crate) fn merge(
     base: &mut toml::Table,
     over: toml::Table,
     origin: &str,
     path: &str,
 ) -> Result<(), ConfigError> {
+    let mut unknown = Vec::new();
+    merge_all(base, over, origin, path, &mut unknown);
+    match unknown.into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Merge `over` into `base` as [`merge`] does, but skip every key `base` does not have and
+/// push an error for each onto `unknown`: the rest of the layer still merges, so that every
+/// problem of a file is reported at once.
+fn merge_all(
+    base: &mut toml::Table,
+    over: toml::Table,
+    origin: &str,
+    path: &str,
+    unknown: &mut Vec<ConfigError>,
+) {
     for (key, value) in over {
         let full = if path.is_empty() {
             key.clone()
@@ -217,14 +275,17 @@ pub(crate) fn merge(
                 ),
                 None => format!(" (known here: {})", known.join(", ")),
             };
-            return Err(ConfigError::UnknownKey {
+            unknown.push(ConfigError::UnknownKey {
                 origin: origin.to_string(),
                 key: full,
                 hint,
             });
+            continue;
         };
         match (slot, value) {
-            (toml::Value::Table(b), toml::Value::Table(o)) => merge(b, o, origin, &full)?,
+            (toml::Value::Table(b), toml::Value::Table(o)) => {
+                merge_all(b, o, origin, &full, unknown)
+            }
             (toml::Value::Array(b), toml::Value::Array(o))
                 if b.first().is_some_and(toml::Value::is_table)
                     && o.iter().all(toml::Value::is_table) =>
@@ -244,7 +305,7 @@ pub(crate) fn merge(
                         .cloned()
                         .unwrap_or_else(|| template.clone());
                     if let toml::Value::Table(ot) = ov {
-                        merge(&mut base_k, ot, origin, &format!("{full}[{k}]"))?;
+                        merge_all(&mut base_k, ot, origin, &format!("{full}[{k}]"), unknown);
                     }
                     merged.push(toml::Value::Table(base_k));
                 }
@@ -253,7 +314,6 @@ pub(crate) fn merge(
             (slot, value) => *slot = value,
         }
     }
-    Ok(())
 }
 
 /// The known key nearest to `key` by edit distance, if it is close.
@@ -291,8 +351,23 @@ pub struct Sources<'a> {
     pub file: Option<&'a Path>,
 }
 
-/// The merged table of every layer (before meaning is given to the values).
+/// The merged table of every layer (before meaning is given to the values); the first
+/// problem is the error.
 pub fn merged_table(src: &Sources) -> Result<toml::Table, ConfigError> {
+    let mut unknown = Vec::new();
+    let table = merged_layers(src, &mut unknown)?;
+    match unknown.into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok(table),
+    }
+}
+
+/// The merged table of every layer, with each unknown key left out and pushed onto
+/// `unknown`; an unreadable layer or an unknown preset is the error.
+fn merged_layers(
+    src: &Sources,
+    unknown: &mut Vec<ConfigError>,
+) -> Result<toml::Table, ConfigError> {
     let mut table = parse_layer(DEFAULT_TOML, "the built-in default")?;
     for name in src.presets {
         let Some((_, _, text)) = PRESETS.iter().find(|(n, _, _)| n == name) else {
@@ -303,7 +378,13 @@ pub fn merged_table(src: &Sources) -> Result<toml::Table, ConfigError> {
             });
         };
         let origin = format!("preset {name}");
-        merge(&mut table, parse_layer(text, &origin)?, &origin, "")?;
+        merge_all(
+            &mut table,
+            parse_layer(text, &origin)?,
+            &origin,
+            "",
+            unknown,
+        );
     }
     if let Some(path) = src.file {
         let origin = path.display().to_string();
@@ -311,41 +392,169 @@ pub fn merged_table(src: &Sources) -> Result<toml::Table, ConfigError> {
             path: origin.clone(),
             message: e.to_string(),
         })?;
-        merge(&mut table, parse_layer(&text, &origin)?, &origin, "")?;
+        merge_all(
+            &mut table,
+            parse_layer(&text, &origin)?,
+            &origin,
+            "",
+            unknown,
+        );
     }
     Ok(table)
 }
 
 /// Read the layers and resolve them into validated settings; also return the merged TOML.
+/// Every problem is reported: unknown keys, values of the wrong type and impossible values.
 pub fn load(src: &Sources) -> Result<(Settings, String), ConfigErrors> {
-    resolve_table(merged_table(src)?)
+    let mut errors = Vec::new();
+    let table = merged_layers(src, &mut errors)?;
+    resolve_table_after(table, errors)
 }
 
 /// Load a merged configuration given as text (a run header's, or a stage process's), over
 /// the built-in default; `origin` names it in error messages.
 pub fn load_text(text: &str, origin: &str) -> Result<(Settings, String), ConfigErrors> {
     let mut table = parse_layer(DEFAULT_TOML, "the built-in default")?;
-    merge(&mut table, parse_layer(text, origin)?, origin, "")?;
-    resolve_table(table)
+    let mut errors = Vec::new();
+    merge_all(
+        &mut table,
+        parse_layer(text, origin)?,
+        origin,
+        "",
+        &mut errors,
+    );
+    resolve_table_after(table, errors)
 }
 
 pub(crate) fn resolve_table(table: toml::Table) -> Result<(Settings, String), ConfigErrors> {
-    let raw: raw::RawConfig = serde_path_to_error::deserialize(toml::Value::Table(table.clone()))
-        .map_err(|e| ConfigError::Type {
-        key: e.path().to_string(),
-        message: e.inner().to_string(),
-    })?;
+    resolve_table_after(table, Vec::new())
+}
+
+/// Most values of the wrong type reported from one configuration (each costs a reading).
+const MAX_TYPE_ERRORS: usize = 64;
+
+/// Resolve the merged `table`, reporting `earlier` (the unknown keys) together with every
+/// problem found here. A value of the wrong type is reported and replaced by the built-in
+/// default's before reading again, so that the other values are still checked.
+fn resolve_table_after(
+    table: toml::Table,
+    mut errors: Vec<ConfigError>,
+) -> Result<(Settings, String), ConfigErrors> {
+    let defaults = parse_layer(DEFAULT_TOML, "the built-in default")?;
+    let mut readable = table.clone();
+    let raw = loop {
+        match serde_path_to_error::deserialize::<_, raw::RawConfig>(toml::Value::Table(
+            readable.clone(),
+        )) {
+            Ok(raw) => break Some(raw),
+            Err(e) => {
+                // The reader's message, without the path it appends (the key says it).
+                let message = e.inner().to_string();
+                errors.push(ConfigError::Type {
+                    key: e.path().to_string(),
+                    message: message.lines().next().unwrap_or_default().to_string(),
+                });
+                let replaced = errors.len() < MAX_TYPE_ERRORS
+                    && replace_with_default(&mut readable, &defaults, e.path());
+                if !replaced {
+                    break None;
+                }
+            }
+        }
+    };
+    let Some(raw) = raw else {
+        return Err(ConfigErrors(errors));
+    };
     let catalogue = stations::vlba::vlba_antennas().map_err(|e| ConfigError::Invalid {
         key: "ground.stations".into(),
         message: e.to_string(),
     })?;
     let known: Vec<&str> = catalogue.iter().map(|a| a.code.as_str()).collect();
-    let settings = resolve::resolve(&raw, &known).map_err(ConfigErrors)?;
-    let text = toml::to_string(&table).map_err(|e| ConfigError::Type {
-        key: String::new(),
-        message: e.to_string(),
-    })?;
-    Ok((settings, text))
+    let settings = resolve::resolve(&raw, &known);
+    match settings {
+        Ok(settings) if errors.is_empty() => {
+            let text = toml::to_string(&table).map_err(|e| ConfigError::Type {
+                key: String::new(),
+                message: e.to_string(),
+            })?;
+            Ok((settings, text))
+        }
+        Ok(_) => Err(ConfigErrors(errors)),
+        Err(more) => {
+            errors.extend(more);
+            Err(ConfigErrors(errors))
+        }
+    }
+}
+
+/// Put the built-in default's value at `path` into `table` (an optional key the default
+/// lacks is removed; inside an extra `[[space]]` antenna the first one's value is taken).
+/// False if the path leads nowhere, ends at an element of a list, or the value is already
+/// the default's (nothing would change).
+fn replace_with_default(
+    table: &mut toml::Table,
+    defaults: &toml::Table,
+    path: &serde_path_to_error::Path,
+) -> bool {
+    use serde_path_to_error::Segment;
+    let segments: Vec<&Segment> = path.iter().collect();
+    let Some((last, parents)) = segments.split_last() else {
+        return false;
+    };
+    let mut here = toml::Value::Table(std::mem::take(table));
+    let mut default = Some(toml::Value::Table(defaults.clone()));
+    let mut slot = &mut here;
+    for s in parents {
+        let next = match (s, slot) {
+            (Segment::Map { key }, toml::Value::Table(t)) => t.get_mut(key.as_str()),
+            (Segment::Seq { index }, toml::Value::Array(a)) => a.get_mut(*index),
+            _ => None,
+        };
+        default = default.and_then(|d| step(&d, s));
+        match next {
+            Some(n) => slot = n,
+            None => {
+                *table = into_table(here);
+                return false;
+            }
+        }
+    }
+    let default = default.and_then(|d| step(&d, last));
+    let changed = match (last, slot) {
+        (Segment::Map { key }, toml::Value::Table(t)) => match default {
+            Some(d) if t.get(key.as_str()) != Some(&d) => {
+                t.insert(key.clone(), d);
+                true
+            }
+            Some(_) => false,
+            None => t.remove(key.as_str()).is_some(),
+        },
+        // An element of a list: another element in its place could raise false problems
+        // (a station listed twice); the reading stops here.
+        _ => false,
+    };
+    *table = into_table(here);
+    changed
+}
+
+/// The default's value one path segment down (an array element past the default's own
+/// takes its first: extra `[[space]]` antennas are checked against the first's keys).
+fn step(value: &toml::Value, segment: &serde_path_to_error::Segment) -> Option<toml::Value> {
+    use serde_path_to_error::Segment;
+    match (segment, value) {
+        (Segment::Map { key }, toml::Value::Table(t)) => t.get(key.as_str()).cloned(),
+        (Segment::Seq { index }, toml::Value::Array(a)) => {
+            a.get(*index).or_else(|| a.first()).cloned()
+        }
+        _ => None,
+    }
+}
+
+fn into_table(value: toml::Value) -> toml::Table {
+    match value {
+        toml::Value::Table(t) => t,
+        _ => toml::Table::new(),
+    }
 }
 
 /// The merged TOML text with `observation.seed` replaced (for `--seed`), so that the run

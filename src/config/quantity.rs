@@ -83,11 +83,24 @@ impl fmt::Display for QuantityError {
         write!(
             f,
             "\"{}\" is not {} ({}); write a number and one of: {}",
-            self.text,
+            shown(&self.text),
             self.dimension.name(),
             self.reason,
             units.join(", ")
         )
+    }
+}
+
+/// Longest value echoed in full in a message, characters.
+pub const SHOWN_CHARS: usize = 60;
+
+/// A value as echoed in a message: in full up to [`SHOWN_CHARS`] characters, else its
+/// first [`SHOWN_CHARS`] characters and its length ("xxxx… (52428800 bytes)"), so that a
+/// huge value never floods the terminal.
+pub fn shown(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(SHOWN_CHARS) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some((end, _)) => format!("{}… ({} bytes)", &text[..end], text.len()).into(),
     }
 }
 
@@ -129,10 +142,16 @@ pub fn parse(text: &str, dimension: Dimension) -> Result<f64, QuantityError> {
 /// Parse a sexagesimal right ascension "06h00m00s" or "06:00:00" into radians.
 pub fn parse_ra(text: &str) -> Result<f64, String> {
     let parts = sexagesimal(text, &['h', 'm', 's', ':']).ok_or_else(|| {
-        format!("\"{text}\" is not a right ascension like \"06h00m00s\" or \"06:00:00\"")
+        format!(
+            "\"{}\" is not a right ascension like \"06h00m00s\" or \"06:00:00\"",
+            shown(text)
+        )
     })?;
     if parts.0 || !(0.0..24.0).contains(&parts.1) {
-        return Err(format!("\"{text}\": right ascension must be 0h to 24h"));
+        return Err(format!(
+            "\"{}\": right ascension must be 0h to 24h",
+            shown(text)
+        ));
     }
     Ok(parts.1 * std::f64::consts::PI / 12.0)
 }
@@ -140,11 +159,17 @@ pub fn parse_ra(text: &str) -> Result<f64, String> {
 /// Parse a sexagesimal declination "+59d00m00s" or "+59:00:00" into radians.
 pub fn parse_dec(text: &str) -> Result<f64, String> {
     let parts = sexagesimal(text, &['d', 'm', 's', ':', '\'', '"']).ok_or_else(|| {
-        format!("\"{text}\" is not a declination like \"+59d00m00s\" or \"+59:00:00\"")
+        format!(
+            "\"{}\" is not a declination like \"+59d00m00s\" or \"+59:00:00\"",
+            shown(text)
+        )
     })?;
     let deg = if parts.0 { -parts.1 } else { parts.1 };
     if !(-90.0..=90.0).contains(&deg) {
-        return Err(format!("\"{text}\": declination must be within +-90 deg"));
+        return Err(format!(
+            "\"{}\": declination must be within +-90 deg",
+            shown(text)
+        ));
     }
     Ok(deg.to_radians())
 }

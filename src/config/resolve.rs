@@ -288,6 +288,15 @@ struct Resolver {
 }
 
 impl Resolver {
+    /// Whether any of `keys` has been reported: a value derived from it is not checked, so
+    /// that one bad value is one problem.
+    fn failed(&self, keys: &[&str]) -> bool {
+        self.errors.iter().any(|e| match e {
+            ConfigError::Invalid { key, .. } => keys.contains(&key.as_str()),
+            _ => false,
+        })
+    }
+
     fn fail(&mut self, key: &str, message: impl Into<String>) {
         self.errors.push(ConfigError::Invalid {
             key: key.to_string(),
@@ -316,7 +325,7 @@ impl Resolver {
     ) -> f64 {
         let v = self.quantity(key, text, dim);
         if v.is_finite() && !ok(v) {
-            self.fail(key, format!("\"{text}\" {what}"));
+            self.fail(key, format!("\"{}\" {what}", super::quantity::shown(text)));
         }
         v
     }
@@ -327,7 +336,13 @@ impl Resolver {
             return 1;
         }
         if (v - v.round()).abs() > 1e-9 || v > f64::from(u32::MAX) {
-            self.fail(key, format!("\"{text}\" must be a whole number of seconds (the simulation samples every second)"));
+            self.fail(
+                key,
+                format!(
+                    "\"{}\" must be a whole number of seconds (the simulation samples every second)",
+                    super::quantity::shown(text)
+                ),
+            );
             return 1;
         }
         v.round() as u32
@@ -437,7 +452,9 @@ fn fringe_finder_blocks(
         }
     };
     let first_block_s = u64::from(every) * u64::from(cycle_s);
-    if first_block_s >= u64::from(duration_s) {
+    if first_block_s >= u64::from(duration_s)
+        && !r.failed(&["observation.duration", "schedule.cycle"])
+    {
         r.fail(
             "schedule.fringe_finder_every",
             format!(
@@ -709,6 +726,58 @@ pub fn offset_position(ra0: f64, dec0: f64, rho: f64, pa: f64) -> (f64, f64) {
     (ra.rem_euclid(2.0 * PI), dec)
 }
 
+/// Margin past the end of the observation that the Earth orientation is also needed for,
+/// s (the stations sample their frames on a grid that may reach a step beyond the end).
+const EOP_MARGIN_S: f64 = 3600.0;
+
+/// The observation must lie within the Earth-orientation table the stations use (IERS EOP
+/// C04, `stations::eop::EopTable::embedded`): its start by `observation.start`, its end by
+/// `observation.duration`.
+fn eop_coverage(r: &mut Resolver, epoch: &stations::time::ObservingEpoch, duration_s: u32) {
+    let table = match stations::eop::EopTable::embedded() {
+        Ok(t) => t,
+        Err(e) => {
+            r.fail("observation.start", e.to_string());
+            return;
+        }
+    };
+    let (first, last) = table.mjd_range();
+    let mjd = |t_s: f64| epoch.utc(t_s).map(|jd| jd.mjd());
+    let table_text = format!(
+        "the Earth-orientation table (IERS EOP C04), which covers MJD {first} to {last} ({} to {})",
+        date_of_mjd(first),
+        date_of_mjd(last)
+    );
+    match mjd(0.0) {
+        Ok(start) if start < first || start > last => r.fail(
+            "observation.start",
+            format!(
+                "the observation starts at MJD {start:.1} ({}), outside {table_text}",
+                date_of_mjd(start)
+            ),
+        ),
+        Ok(_) => match mjd(f64::from(duration_s) + EOP_MARGIN_S) {
+            Ok(end) if end > last => r.fail(
+                "observation.duration",
+                format!(
+                    "the observation would end at MJD {:.1}, beyond {table_text}",
+                    end - EOP_MARGIN_S / 86400.0
+                ),
+            ),
+            Ok(_) => {}
+            Err(e) => r.fail("observation.duration", e.to_string()),
+        },
+        Err(e) => r.fail("observation.start", e.to_string()),
+    }
+}
+
+/// The calendar date (UTC) of a modified Julian date, "2037-01-01".
+fn date_of_mjd(mjd: f64) -> String {
+    let epoch = hifitime::Epoch::from_mjd_utc(mjd);
+    let (y, m, d, ..) = epoch.to_gregorian_utc();
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
 /// Resolve and validate; `known_ground` lists the ground-station codes the catalogue has.
 pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<ConfigError>> {
     let mut r = Resolver { errors: Vec::new() };
@@ -716,10 +785,19 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
 
     // [observation]
     let o = &raw.observation;
-    if let Err(e) = stations::time::ObservingEpoch::parse_utc(&o.start) {
-        r.fail("observation.start", e.to_string());
-    }
+    let epoch = match stations::time::ObservingEpoch::parse_utc(&o.start) {
+        Ok(e) => Some(e),
+        Err(e) => {
+            r.fail("observation.start", e.to_string());
+            None
+        }
+    };
     let duration_s = r.whole_seconds("observation.duration", &o.duration);
+    if let Some(epoch) = epoch
+        && !r.failed(&["observation.duration"])
+    {
+        eop_coverage(&mut r, &epoch, duration_s);
+    }
 
     // [sources]
     let s = &raw.sources;
@@ -816,23 +894,43 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         ),
         None => bandwidth_hz,
     };
-    if cal_sky_frequency_hz.is_finite()
+    // Only a band the user set is checked here: the target's own values were checked above.
+    let own_band = f.calibrator_sky_frequency.is_some() || f.calibrator_bandwidth.is_some();
+    if own_band
+        && cal_sky_frequency_hz.is_finite()
         && cal_bandwidth_hz.is_finite()
         && cal_bandwidth_hz >= cal_sky_frequency_hz
-    {
-        r.fail(
+        && !r.failed(&[
+            "frequency.sky_frequency",
+            "frequency.bandwidth",
+            "frequency.calibrator_sky_frequency",
             "frequency.calibrator_bandwidth",
-            "must be smaller than the calibrator's sky frequency",
-        );
+        ])
+    {
+        match (&f.calibrator_sky_frequency, &f.calibrator_bandwidth) {
+            (_, Some(_)) => r.fail(
+                "frequency.calibrator_bandwidth",
+                "must be smaller than the calibrator's sky frequency (frequency.calibrator_sky_frequency, or else frequency.sky_frequency)",
+            ),
+            _ => r.fail(
+                "frequency.calibrator_sky_frequency",
+                "must be larger than the calibrator's bandwidth (frequency.bandwidth, which the calibrator's band takes unless frequency.calibrator_bandwidth is given)",
+            ),
+        }
     }
     let cal_channels = f.calibrator_channels.unwrap_or(f.channels);
-    if !(1..=65536).contains(&cal_channels) {
+    if f.calibrator_channels.is_some() && !(1..=65536).contains(&cal_channels) {
         r.fail(
             "frequency.calibrator_channels",
             format!("{cal_channels} channels: must be 1 to 65536"),
         );
     }
-    let multi_frequency = cal_sky_frequency_hz != sky_frequency_hz;
+    // A calibrator frequency that could not be read is reported by its key; it then makes
+    // no demands on the other keys.
+    let multi_frequency = f.calibrator_sky_frequency.is_some()
+        && cal_sky_frequency_hz.is_finite()
+        && sky_frequency_hz.is_finite()
+        && cal_sky_frequency_hz != sky_frequency_hz;
 
     // [bigradient]
     let bg = &raw.bigradient;
@@ -893,10 +991,17 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
     let cycle = r.whole_seconds("schedule.cycle", &sc.cycle);
     let cal_scan = r.whole_seconds("schedule.calibrator_scan", &sc.calibrator_scan);
     let tgt_scan = r.whole_seconds("schedule.target_scan", &sc.target_scan);
+    let scan_keys = [
+        "schedule.cycle",
+        "schedule.calibrator_scan",
+        "schedule.target_scan",
+    ];
     let schedule = match SwitchingSchedule::new(cycle, cal_scan, tgt_scan) {
         Ok(s) => s,
         Err(e) => {
-            r.fail("schedule", e);
+            if !r.failed(&scan_keys) {
+                r.fail("schedule", e);
+            }
             SwitchingSchedule {
                 cycle_s: 1,
                 calibrator_scan_s: 1,
@@ -909,7 +1014,9 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
     };
     let schedule = if bg.enabled {
         let every = bg.secondary_every.clamp(2, 1000) as u32;
-        if solution_interval_s < every * cycle {
+        if solution_interval_s < every * cycle
+            && !r.failed(&["bigradient.solution_interval", "schedule.cycle"])
+        {
             r.fail(
                 "bigradient.solution_interval",
                 format!(
@@ -923,7 +1030,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
     } else {
         schedule
     };
-    if cycle > duration_s {
+    if cycle > duration_s && !r.failed(&["schedule.cycle", "observation.duration"]) {
         r.fail(
             "schedule.cycle",
             format!("the {cycle}-s cycle is longer than the {duration_s}-s observation"),
@@ -991,8 +1098,9 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             ground_sefd
         }
     };
-    let cal_opacity = g.calibrator_zenith_opacity.unwrap_or(g.zenith_opacity);
-    if !(0.0..5.0).contains(&cal_opacity) {
+    if let Some(cal_opacity) = g.calibrator_zenith_opacity
+        && !(0.0..5.0).contains(&cal_opacity)
+    {
         r.fail(
             "ground.calibrator_zenith_opacity",
             format!("{cal_opacity}: must be from 0 to 5"),
@@ -1107,10 +1215,15 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
 
     // [troposphere]
     let t = &raw.troposphere;
-    if !(t.c_w >= 0.0 && t.c_w <= 100.0) {
+    // The bounds of the troposphere model itself (stations::troposphere).
+    use stations::troposphere::{C_W_MAX, INNER_SCALE_CELLS};
+    if !(t.c_w > 0.0 && t.c_w <= C_W_MAX) {
         r.fail(
             "troposphere.c_w",
-            format!("{}: must be from 0 to 100", t.c_w),
+            format!(
+                "{}: must be more than 0 and at most {C_W_MAX} (to leave the dynamic troposphere out, set troposphere.enabled = false)",
+                t.c_w
+            ),
         );
     }
     let troposphere = TroposphereSettings {
@@ -1167,7 +1280,23 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             "must be from 0 to 10 m",
         ),
     };
-    if troposphere.inner_scale_m >= troposphere.outer_scale_m {
+    if troposphere.grid_spacing_m.is_finite()
+        && troposphere.inner_scale_m.is_finite()
+        && troposphere.grid_spacing_m * INNER_SCALE_CELLS > troposphere.inner_scale_m
+        && !r.failed(&["troposphere.grid_spacing", "troposphere.inner_scale"])
+    {
+        r.fail(
+            "troposphere.grid_spacing",
+            format!(
+                "\"{}\" is too coarse for the inner scale {}: must be at most 1/{INNER_SCALE_CELLS} of it",
+                super::quantity::shown(&t.grid_spacing),
+                super::quantity::shown(&t.inner_scale)
+            ),
+        );
+    }
+    if troposphere.inner_scale_m >= troposphere.outer_scale_m
+        && !r.failed(&["troposphere.inner_scale", "troposphere.outer_scale"])
+    {
         r.fail(
             "troposphere.inner_scale",
             format!(
@@ -1248,11 +1377,12 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
     };
     if iono_params.grid_spacing_m.is_finite()
         && iono_params.inner_scale_m.is_finite()
-        && iono_params.grid_spacing_m * 16.0 > iono_params.inner_scale_m
+        && iono_params.grid_spacing_m * INNER_SCALE_CELLS > iono_params.inner_scale_m
+        && !r.failed(&["ionosphere.grid_spacing", "ionosphere.inner_scale"])
     {
         r.fail(
             "ionosphere.grid_spacing",
-            "must be at most 1/16 of the inner scale",
+            format!("must be at most 1/{INNER_SCALE_CELLS} of the inner scale"),
         );
     }
     let ionosphere = (io.enabled || io.static_vtec_error_tecu > 0.0).then_some(iono_params);
@@ -1315,7 +1445,8 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             format!("{}: must be a power of two from 16 to 8192", im.pixels),
         );
     }
-    if !(im.clean_box >= 1 && im.clean_box <= im.pixels / 2) {
+    let pixels_ok = !r.failed(&["imaging.pixels"]);
+    if !(im.clean_box >= 1 && (im.clean_box <= im.pixels / 2 || !pixels_ok)) {
         r.fail(
             "imaging.clean_box",
             format!(

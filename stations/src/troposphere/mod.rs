@@ -70,7 +70,9 @@ pub(crate) mod plan;
 mod screen;
 mod spectrum;
 
-pub use params::{SPEED_OF_LIGHT_M_S, TroposphereError, TroposphereParams};
+pub use params::{
+    C_W_MAX, INNER_SCALE_CELLS, SPEED_OF_LIGHT_M_S, TroposphereError, TroposphereParams,
+};
 pub use plan::PiercePlan;
 pub use screen::{LOW_BAND_CELL_RATIO, TroposphereScreen};
 pub use spectrum::{TroposphereSpectrum, one_minus_j0};

@@ -6,6 +6,15 @@ use thiserror::Error;
 pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
 
 /// Errors of the tropospheric model, carrying the offending numbers.
+/// Largest modified structure coefficient `C_w` the model takes (section 4.1.1: 1 is a good
+/// site, 4 a poor one; 100 is far beyond any site). `C_w` must also be above 0: switch the
+/// dynamic troposphere off instead of making it zero.
+pub const C_W_MAX: f64 = 100.0;
+
+/// Fewest grid cells per inner scale: the grid spacing is at most `L1 / INNER_SCALE_CELLS`,
+/// so that the screen resolves the structure function's bend at `L1` (eqs 3-2..3-4).
+pub const INNER_SCALE_CELLS: f64 = 16.0;
+
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum TroposphereError {
@@ -34,13 +43,19 @@ pub enum TroposphereError {
         /// Outer scale L2 (m).
         outer_m: f64,
     },
-    /// The grid spacing is too coarse for the inner scale (need dx <= L1 / 16).
+    /// The grid spacing is too coarse for the inner scale (need dx <= L1 / [`INNER_SCALE_CELLS`]).
     #[error("grid spacing {grid_m} m is too coarse for inner scale {inner_m} m (need <= L1/16)")]
     GridTooCoarse {
         /// Grid spacing (m).
         grid_m: f64,
         /// Inner scale (m).
         inner_m: f64,
+    },
+    /// A structure coefficient above [`C_W_MAX`].
+    #[error("C_w = {c_w} is above the largest the model takes, {C_W_MAX}")]
+    TooStrong {
+        /// The coefficient given.
+        c_w: f64,
     },
     /// A planned line of sight is invalid (zenith angle outside [0, 90) deg or non-finite).
     #[error(
@@ -126,6 +141,9 @@ impl TroposphereParams {
                 return Err(TroposphereError::NotPositive { name, value });
             }
         }
+        if self.c_w > C_W_MAX {
+            return Err(TroposphereError::TooStrong { c_w: self.c_w });
+        }
         if !(self.wind_speed_m_s.is_finite() && self.wind_speed_m_s >= 0.0) {
             return Err(TroposphereError::Negative {
                 name: "wind_speed_m_s",
@@ -144,7 +162,7 @@ impl TroposphereParams {
                 outer_m: self.outer_scale_m,
             });
         }
-        if self.grid_spacing_m > self.inner_scale_m / 16.0 {
+        if self.grid_spacing_m > self.inner_scale_m / INNER_SCALE_CELLS {
             return Err(TroposphereError::GridTooCoarse {
                 grid_m: self.grid_spacing_m,
                 inner_m: self.inner_scale_m,

@@ -1,0 +1,202 @@
+//! What the `aris` command says about a bad configuration, as a user meets it: every problem
+//! at once, each by the key the user wrote, none that the user did not cause, no value echoed
+//! at length, and each cause once.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("aris-msg-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `aris run --quiet --config <toml> --out <dir>/out` in a fresh folder; the output and
+/// whether the results folder exists afterwards.
+fn run(case: &str, toml: &str) -> (Output, String, bool) {
+    let dir = scratch(case);
+    let cfg = dir.join("bad.toml");
+    std::fs::write(&cfg, toml).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_aris"))
+        .args(["run", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the aris binary runs");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    let written = out.exists();
+    let _ = std::fs::remove_dir_all(&dir);
+    (o, err, written)
+}
+
+/// Refused with exit 2, nothing written, exactly `n` problems, each of `keys` named.
+fn refused(case: &str, toml: &str, n: usize, keys: &[&str]) -> String {
+    let (o, err, written) = run(case, toml);
+    assert_eq!(o.status.code(), Some(2), "{case}: {err}");
+    assert!(!written, "{case}: nothing may be written");
+    let plural = if n == 1 { "problem" } else { "problems" };
+    assert!(
+        err.contains(&format!("has {n} {plural}:")),
+        "{case}: {n} {plural} expected: {err}"
+    );
+    for key in keys {
+        assert!(err.contains(&format!("`{key}`")), "{case}: `{key}`: {err}");
+    }
+    err
+}
+
+#[test]
+fn an_unknown_key_does_not_hide_the_other_problems() {
+    refused(
+        "five",
+        "[troposphere]\ncw = 2.0\nwind_speed = \"10 m\"\n\
+         [ground]\nelevation_limit = \"95 deg\"\n\
+         [imaging]\nloop_gain = 2.0\n\
+         [frequency]\nchannels = \"many\"\n",
+        5,
+        &[
+            "troposphere.cw",
+            "troposphere.wind_speed",
+            "ground.elevation_limit",
+            "imaging.loop_gain",
+            "frequency.channels",
+        ],
+    );
+    // Two unknown keys in two layers of tables, and two values of the wrong type.
+    refused(
+        "unknowns",
+        "[observation]\nsed = 3\nseed = \"one\"\n[imaging]\npixles = 256\nloop_gain = \"x\"\n",
+        4,
+        &[
+            "observation.sed",
+            "imaging.pixles",
+            "observation.seed",
+            "imaging.loop_gain",
+        ],
+    );
+}
+
+#[test]
+fn a_bad_duration_is_one_problem() {
+    for duration in ["-1 h", "1.5 s", "15 parsecs"] {
+        let err = refused(
+            "duration",
+            &format!("[observation]\nduration = \"{duration}\"\n"),
+            1,
+            &["observation.duration"],
+        );
+        assert!(!err.contains("schedule"), "{duration}: {err}");
+    }
+    let err = refused(
+        "cycle",
+        "[schedule]\ncycle = \"-60 s\"\n",
+        1,
+        &["schedule.cycle"],
+    );
+    assert!(!err.contains("`schedule`"), "{err}");
+}
+
+#[test]
+fn problems_are_named_by_the_key_the_user_set() {
+    let err = refused(
+        "channels",
+        "[frequency]\nchannels = 0\n",
+        1,
+        &["frequency.channels"],
+    );
+    assert!(!err.contains("calibrator_channels"), "{err}");
+    let err = refused(
+        "opacity",
+        "[ground]\nzenith_opacity = 7.0\n",
+        1,
+        &["ground.zenith_opacity"],
+    );
+    assert!(!err.contains("calibrator_zenith_opacity"), "{err}");
+    let err = refused(
+        "bandwidth",
+        "[frequency]\nbandwidth = \"50 GHz\"\n",
+        1,
+        &["frequency.bandwidth"],
+    );
+    assert!(!err.contains("calibrator"), "{err}");
+    let err = refused(
+        "sky",
+        "[frequency]\nsky_frequency = \"43 m\"\n",
+        1,
+        &["frequency.sky_frequency"],
+    );
+    assert!(!err.contains("calibrator"), "{err}");
+    // The calibrator's band inherits the bandwidth: its own frequency is the key to change.
+    refused(
+        "mfpr",
+        "[frequency]\ncalibrator_sky_frequency = \"200 MHz\"\n\
+         [ground]\ncalibrator_sefd_zenith = \"500 Jy\"\n[[space]]\ncalibrator_sefd = \"2000 Jy\"\n",
+        1,
+        &["frequency.calibrator_sky_frequency"],
+    );
+    let err = refused(
+        "pixels",
+        "[imaging]\npixels = 100\n",
+        1,
+        &["imaging.pixels"],
+    );
+    assert!(!err.contains("clean_box"), "{err}");
+}
+
+#[test]
+fn a_huge_value_is_not_echoed_in_full() {
+    let huge = "9".repeat(5 << 20);
+    for toml in [
+        format!("[observation]\nduration = \"{huge} h\"\n"),
+        format!("[imaging]\nweighting = \"{huge}\"\n"),
+        format!("[sources]\ncentre_ra = \"{huge}\"\n"),
+        format!("[ground]\nstations = [\"{huge}\"]\n"),
+        format!("[troposphere]\nc{huge} = 1\n"),
+    ] {
+        let (o, err, written) = run("huge", &toml);
+        assert_eq!(o.status.code(), Some(2), "{}", &err[..err.len().min(2000)]);
+        assert!(!written);
+        assert!(
+            err.len() < 2000,
+            "{} bytes of message: {}",
+            err.len(),
+            &err[..2000]
+        );
+        assert!(err.contains(" bytes)"), "{err}");
+    }
+}
+
+#[test]
+fn a_structure_coefficient_of_zero_is_refused_by_its_key() {
+    let err = refused("c_w", "[troposphere]\nc_w = 0.0\n", 1, &["troposphere.c_w"]);
+    assert!(err.contains("enabled = false"), "{err}");
+    // The screen's own resolution limit, by key as well.
+    refused(
+        "grid",
+        "[troposphere]\ninner_scale = \"64 m\"\ngrid_spacing = \"8 m\"\n",
+        1,
+        &["troposphere.grid_spacing"],
+    );
+}
+
+/// The Earth orientation is known for a span of dates: an observation outside it is refused
+/// by the key that puts it there (the stations' table is the bound).
+#[test]
+fn an_observation_outside_the_earth_orientation_table_is_refused_by_key() {
+    let err = refused(
+        "eop-start",
+        "[observation]\nstart = \"2100-01-01T00:00:00 UTC\"\n",
+        1,
+        &["observation.start"],
+    );
+    assert!(err.contains("IERS EOP C04"), "{err}");
+    refused(
+        "eop-end",
+        "[observation]\nstart = \"2026-01-01T00:00:00 UTC\"\nduration = \"20000 d\"\n",
+        1,
+        &["observation.duration"],
+    );
+}
