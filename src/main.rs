@@ -512,7 +512,7 @@ fn main() -> ExitCode {
             let cat = match calibrators_cmd::load(&choice) {
                 Ok(c) => c,
                 Err(e) => {
-                    eprintln!("aris: {e}");
+                    eprintln!("aris: {:#}", anyhow::Error::from(e));
                     return ExitCode::from(EXIT_INPUT);
                 }
             };

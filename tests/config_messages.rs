@@ -200,3 +200,36 @@ fn an_observation_outside_the_earth_orientation_table_is_refused_by_key() {
         &["observation.duration"],
     );
 }
+
+/// A library error seen through the command prints its cause once: the troposphere model
+/// refuses a screen too large (10.8 million cells along the wind per hour at 200 m/s and
+/// 0.5 m), under "planning station 0" and "troposphere of BR", each of which once repeated
+/// the cause. (The memory check is off: it would refuse the run first, by the same keys.)
+#[test]
+fn a_library_error_prints_its_cause_once() {
+    let dir = scratch("cause");
+    let cfg = dir.join("big-screen.toml");
+    std::fs::write(
+        &cfg,
+        "[observation]\nduration = \"4 h\"\n[troposphere]\nwind_speed = \"200 m/s\"\ngrid_spacing = \"0.5 m\"\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_aris"))
+        .args(["run", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .env("ARIS_MEMORY_CHECK", "off")
+        .output()
+        .expect("the aris binary runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!dir.join("out").exists());
+    assert!(err.contains("troposphere of BR"), "{err}");
+    assert_eq!(
+        err.matches("grid cells").count(),
+        1,
+        "the cause once: {err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,7 +5,7 @@
 #[non_exhaustive]
 pub enum CatalogueError {
     /// The file could not be read.
-    #[error("{file}: cannot read the catalogue: {source}")]
+    #[error("{file}: cannot read the catalogue")]
     Io {
         /// The file.
         file: String,

@@ -17,7 +17,7 @@ pub enum ExchangeError {
         message: String,
     },
     /// The file could not be prepared (folder missing, an earlier file not removable).
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: PathBuf,

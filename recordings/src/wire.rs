@@ -62,7 +62,7 @@ pub enum WireError {
     #[error("CDR header {0:02x?}: expected little-endian plain CDR (00 01 00 00)")]
     Header([u8; 4]),
     /// The body does not match the schema.
-    #[error("{type_name}: {source}")]
+    #[error("{type_name}: the body does not match the schema")]
     Body {
         /// The expected type.
         type_name: &'static str,

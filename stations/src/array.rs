@@ -174,7 +174,7 @@ pub enum ArrayError {
     #[error(transparent)]
     Station(#[from] StationError),
     /// An orbit.
-    #[error("orbit of {code}: {source}")]
+    #[error("orbit of {code}")]
     Orbit {
         /// Station code.
         code: String,
@@ -182,7 +182,7 @@ pub enum ArrayError {
         source: OrbitError,
     },
     /// The troposphere.
-    #[error("troposphere of {code}: {source}")]
+    #[error("troposphere of {code}")]
     Troposphere {
         /// Station code.
         code: String,
@@ -190,7 +190,7 @@ pub enum ArrayError {
         source: TroposphereError,
     },
     /// The ionosphere.
-    #[error("ionosphere of {code}: {source}")]
+    #[error("ionosphere of {code}")]
     Ionosphere {
         /// Station code.
         code: String,
@@ -198,7 +198,7 @@ pub enum ArrayError {
         source: IonosphereError,
     },
     /// The geometric error model.
-    #[error("geometric errors of {code}: {source}")]
+    #[error("geometric errors of {code}")]
     Geometric {
         /// Station code.
         code: String,

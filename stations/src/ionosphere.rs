@@ -138,7 +138,7 @@ pub enum IonosphereError {
         zenith_rad: f64,
     },
     /// The screen generator refused (empty plan, too large a region, ...).
-    #[error("ionospheric TEC screen: {0}")]
+    #[error("ionospheric TEC screen")]
     Screen(#[from] TroposphereError),
 }
 
