@@ -161,12 +161,14 @@ pub fn write(out: &Path, s: &Settings, series: &ScreenSeries) -> Result<()> {
     for (t, d) in &series.delay_s {
         let _ = writeln!(csv, "{t},{:.6e}", d * c);
     }
-    std::fs::write(out.join("screen.csv"), csv)?;
+    let path = out.join("screen.csv");
+    std::fs::write(&path, csv).with_context(|| format!("writing {}", path.display()))?;
     let mut stats = String::from("tau_s,allan_deviation,structure_function_m2\n");
     for ((tau, a), (_, d)) in series.allan.iter().zip(&series.structure) {
         let _ = writeln!(stats, "{tau},{a:.6e},{d:.6e}");
     }
-    std::fs::write(out.join("screen_statistics.csv"), stats)?;
+    let path = out.join("screen_statistics.csv");
+    std::fs::write(&path, stats).with_context(|| format!("writing {}", path.display()))?;
     plot(&out.join("screen.png"), s, series)
 }
 

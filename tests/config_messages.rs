@@ -233,3 +233,31 @@ fn a_library_error_prints_its_cause_once() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Disk full: the message says so (`/dev/full` stands in for a full disk, where the screen
+/// command writes its table).
+#[test]
+fn a_full_disk_is_named() {
+    if !Path::new("/dev/full").exists() {
+        eprintln!("skipped: no /dev/full on this system");
+        return;
+    }
+    let dir = scratch("full");
+    let out = dir.join("screen");
+    std::fs::create_dir_all(&out).unwrap();
+    std::os::unix::fs::symlink("/dev/full", out.join("screen.csv")).unwrap();
+    let cfg = dir.join("short.toml");
+    std::fs::write(&cfg, "[observation]\nduration = \"1 h\"\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_aris"))
+        .args(["screen", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the aris binary runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(err.contains("screen.csv"), "the file is named: {err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -19,8 +19,19 @@ pub(crate) struct Writer {
     pub path: PathBuf,
 }
 
-/// cfitsio's message for a status code.
-fn status_text(status: i32) -> String {
+/// cfitsio's statuses of a failed file operation: opening, creating, writing, reading,
+/// closing (`FILE_NOT_OPENED` .. `FILE_NOT_CLOSED`), after which `errno` holds the reason.
+const FILE_STATUSES: std::ops::RangeInclusive<i32> = 104..=110;
+
+/// cfitsio's message for a status code; for a failed file operation also the operating
+/// system's reason (cfitsio keeps only its own code, "error writing to FITS file", and drops
+/// "No space left on device").
+pub(crate) fn status_text(status: i32) -> String {
+    let os = std::io::Error::last_os_error();
+    let os = match os.raw_os_error() {
+        Some(code) if code != 0 && FILE_STATUSES.contains(&status) => format!(": {os}"),
+        _ => String::new(),
+    };
     let mut buf = [0 as std::os::raw::c_char; 31];
     // SAFETY: ffgerr writes at most 30 characters and a NUL into the 31-byte buffer.
     unsafe { fitsio::sys::ffgerr(status, buf.as_mut_ptr()) };
@@ -30,9 +41,18 @@ fn status_text(status: i32) -> String {
         .map(|c| *c as u8)
         .collect();
     format!(
-        "{} (cfitsio status {status})",
+        "{} (cfitsio status {status}){os}",
         String::from_utf8_lossy(&bytes)
     )
+}
+
+/// The `fitsio` crate's error, with the operating system's reason for a failed file
+/// operation as [`status_text`] gives it.
+pub(crate) fn fitsio_text(e: &fitsio::errors::Error) -> String {
+    match e {
+        fitsio::errors::Error::Fits(f) => status_text(f.status),
+        other => other.to_string(),
+    }
 }
 
 fn cstring(s: &str) -> CString {

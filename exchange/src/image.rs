@@ -82,7 +82,7 @@ pub fn write(path: &Path, image: &SkyImage) -> Result<(), ExchangeError> {
             .map_err(|e| ExchangeError::Fits {
                 path: path.to_path_buf(),
                 what: "creating the image".into(),
-                message: e.to_string(),
+                message: crate::fitsutil::fitsio_text(&e),
             })?;
         let mut w = Writer {
             file,
@@ -98,9 +98,9 @@ pub fn write(path: &Path, image: &SkyImage) -> Result<(), ExchangeError> {
         let hdu = w
             .file
             .primary_hdu()
-            .map_err(|e| w.fail("the primary HDU", e))?;
+            .map_err(|e| w.fail("the primary HDU", crate::fitsutil::fitsio_text(&e)))?;
         hdu.write_image(&mut w.file, &flipped)
-            .map_err(|e| w.fail("the pixels", e))?;
+            .map_err(|e| w.fail("the pixels", crate::fitsutil::fitsio_text(&e)))?;
         w.flush()
     })
 }

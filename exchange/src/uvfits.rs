@@ -192,7 +192,7 @@ fn groups(
         if status != 0 {
             return Err(w.fail(
                 &format!("writing group {group}"),
-                format!("cfitsio status {status}"),
+                crate::fitsutil::status_text(status),
             ));
         }
     }

@@ -43,7 +43,7 @@ pub enum RecordingError {
         cause: std::io::Error,
     },
     /// The MCAP library refused an operation.
-    #[error("{path}: MCAP: {cause}")]
+    #[error("{path}: MCAP: {}", with_causes(cause))]
     Mcap {
         /// The file.
         path: String,
@@ -695,8 +695,47 @@ fn check_lengths(op: u8, body: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
+/// An error's message followed by those of its causes: the MCAP writer's "I/O error from
+/// writing" keeps the operating system's reason ("No space left on device") as its source.
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
+
 #[cfg(test)]
 mod tests {
+
+    /// A full disk is named in the error (`/dev/full` fails every write with ENOSPC).
+    #[test]
+    fn a_full_disk_is_named() {
+        let path = std::path::Path::new("/dev/full");
+        if !path.exists() {
+            return;
+        }
+        let header = crate::RunHeader {
+            aris_version: "test".into(),
+            config_toml: String::new(),
+            seed: 1,
+            start_utc: "2007-01-01T23:00:00 UTC".into(),
+            duration_s: 1,
+            stations: Vec::new(),
+            sources: Vec::new(),
+            channel_frequencies_hz: vec![43e9],
+            channel_width_hz: 1.0,
+            static_draws: Vec::new(),
+        };
+        let e = super::RecordingWriter::create(path, &header, 0)
+            .and_then(|w| w.finish(true))
+            .expect_err("nothing can be written to /dev/full")
+            .to_string();
+        assert!(e.contains("No space left on device"), "{e}");
+    }
 
     #[test]
     fn every_record_layout_matches_what_the_mcap_writer_writes() {
