@@ -10,6 +10,7 @@ pub mod config;
 pub mod export;
 pub mod interrupt;
 pub mod live;
+pub mod memory;
 pub mod output;
 pub mod pipeline;
 pub mod plots;

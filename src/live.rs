@@ -488,7 +488,7 @@ impl Inbox {
     fn recv_message<T: StreamMessage>(&mut self) -> Result<Option<T>> {
         match self.recv()? {
             Some(f) => Ok(Some(
-                decode(&f.bytes).map_err(|e| anyhow!("{:?}: {e}", self.stream))?,
+                decode(&f.bytes).with_context(|| format!("{:?}", self.stream))?,
             )),
             None => Ok(None),
         }
@@ -717,7 +717,9 @@ fn stage(args: &StageArgs) -> Result<()> {
             let mut taps = Taps::new(&s, &header, export.fitsidi || export.uvfits)?;
             drain(&mut inputs, |stream, f| {
                 fault.at(f.t_s);
-                let err = |e| anyhow!("{stream:?}: {e}");
+                let err = |e: recordings::wire::WireError| {
+                    anyhow!("{stream:?}: {:#}", anyhow::Error::from(e))
+                };
                 match stream {
                     Stream::Station(_) => taps
                         .samples

@@ -355,7 +355,7 @@ pub struct Staging {
     out: PathBuf,
     dir: PathBuf,
     committed: bool,
-    _lock: DestinationLock,
+    lock: DestinationLock,
 }
 
 impl Staging {
@@ -371,11 +371,12 @@ impl Staging {
         remove_stale_staging(out)?;
         let dir = staging(out)?;
         std::fs::create_dir(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        register_unfinished(&[&dir, &lock.path]);
         Ok(Staging {
             out: out.to_path_buf(),
             dir,
             committed: false,
-            _lock: lock,
+            lock,
         })
     }
 
@@ -449,6 +450,7 @@ impl Drop for Staging {
         if !self.committed {
             std::fs::remove_dir_all(&self.dir).ok();
         }
+        unregister_unfinished(&[&self.dir, &self.lock.path]);
     }
 }
 
@@ -488,6 +490,38 @@ pub fn write(out: &Path, s: &Settings, r: &RunResult) -> Result<()> {
     let staging = Staging::begin(out)?;
     write_results(staging.dir(), s, r)?;
     staging.commit()
+}
+
+/// The staging folders and lock files of this process not yet committed or dropped, for
+/// [`remove_unfinished_staging`].
+static UNFINISHED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn register_unfinished(paths: &[&Path]) {
+    if let Ok(mut v) = UNFINISHED.lock() {
+        v.extend(paths.iter().map(|p| p.to_path_buf()));
+    }
+}
+
+fn unregister_unfinished(paths: &[&Path]) {
+    if let Ok(mut v) = UNFINISHED.lock() {
+        v.retain(|d| !paths.contains(&d.as_path()));
+    }
+}
+
+/// Remove every staging folder this process began and has not committed, and its lock file:
+/// for a process that must end at once (out of memory), where no destructor runs. Never
+/// waits: if the registry is held (the failure happened while it was being changed) nothing
+/// is removed.
+pub fn remove_unfinished_staging() {
+    if let Ok(v) = UNFINISHED.try_lock() {
+        for path in v.iter() {
+            let _ = if path.is_dir() {
+                std::fs::remove_dir_all(path)
+            } else {
+                std::fs::remove_file(path)
+            };
+        }
+    }
 }
 
 #[cfg(test)]

@@ -129,7 +129,7 @@ pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded>
             Ok(())
         })();
         if let Err(e) = result {
-            problem = Some(format!("{} message {}: {e}", m.topic, m.sequence));
+            problem = Some(format!("{} message {}: {e:#}", m.topic, m.sequence));
         }
     });
     // A message that does not decode is damage too: the recording is readable up to it.
@@ -466,7 +466,7 @@ pub fn plot_field(path: &Path, what: &str, out: &Path) -> Result<usize> {
                     points.push((f64::from(s.t_s) / 3600.0, v));
                 }
             }
-            Err(e) => bad = Some(e.to_string()),
+            Err(e) => bad = Some(format!("{:#}", anyhow::Error::from(e))),
         }
     });
     if let Some(e) = bad {
