@@ -3,8 +3,9 @@
 //! Planning happens once, before samples flow (docs/ARCHITECTURE.md, "Plan once, then
 //! run"): the Earth orientation on a coarse grid shared by the array ([`ArrayPlan`]), then
 //! per station the geometry of every second (GCRS position, azimuth and elevation of both
-//! sources), the tropospheric screen covering every line of sight the station will look
-//! along, and the per-pass random draws. [`Station::sample`] then only looks up and adds.
+//! sources), the tropospheric and ionospheric screens covering every line of sight the
+//! station will look along, evaluated there as they are drawn (the screens themselves are not
+//! kept), and the per-pass random draws. [`Station::sample`] then only looks up and adds.
 //!
 //! Per second, per source, the sample carries (section 4.1.1, table 4-1):
 //! - the dynamic tropospheric delay: the station's frozen-flow screen at the pierce point of
@@ -44,7 +45,9 @@ use crate::geometric_errors::{
     CalibratorPositionError, GeometricError, GeometricErrorConfig, GeometricErrors, OdErrorModel,
     StationPositionError,
 };
-use crate::ionosphere::{IonosphereError, IonosphereParams, IonosphereScreen, LocalClock};
+use crate::ionosphere::{
+    IonosphereError, IonosphereParams, IonosphereScreen, LocalClock, PlannedTec,
+};
 use crate::orbit::{J2SecularOrbit, KeplerOrbit, OrbitError, StateVector};
 use crate::time::{ObservingEpoch, TimeError};
 use crate::tracking::SpaceLink;
@@ -52,7 +55,7 @@ use crate::troposphere::{
     PiercePlan, SPEED_OF_LIGHT_M_S, TroposphereError, TroposphereParams, TroposphereScreen,
     TroposphereSpectrum,
 };
-use crate::vlba::{GroundStation, StationError, vlba_antenna};
+use crate::vlba::{StationError, vlba_antenna};
 
 /// Step of the shared Earth-orientation grid, s (interpolation error < 1e-5 m, frames.rs).
 const FRAME_STEP_S: f64 = 300.0;
@@ -242,13 +245,16 @@ struct Sight {
 #[derive(Clone)]
 enum Kind {
     Ground {
-        site: GroundStation,
         spec: GroundSpec,
-        /// Shared between the stations derived from one plan ([`Station::with_troposphere_scale`]).
-        screen: Option<Arc<TroposphereScreen>>,
+        /// Per second and source (`n_sources` a second): what planning worked out of the
+        /// atmosphere; shared between the stations derived from one plan
+        /// ([`Station::with_troposphere_scale`]).
+        atmosphere: Arc<[Atmosphere]>,
+        /// Whether there is a dynamic troposphere (a screen), and an ionosphere.
+        troposphere: bool,
+        ionosphere: bool,
         /// The factor the screen's delays are multiplied by (1 as planned).
         troposphere_scale: f64,
-        iono: Option<Arc<IonosphereScreen>>,
         static_zenith_path_m: f64,
     },
     Space {
@@ -295,6 +301,22 @@ pub struct Station {
 
 /// Most sources a station tracks: target, calibrator, secondary calibrator.
 const MAX_SOURCES: usize = 3;
+
+/// The atmosphere of one line of sight of a ground antenna for one second, worked out at
+/// planning (zero below the elevation limit, where the sample carries none).
+#[derive(Clone, Copy, Debug, Default)]
+struct Atmosphere {
+    /// `1 / sin el - 1`, the airmass excess of the SEFD.
+    airmass_excess: f64,
+    /// The screen's delay (eqs 3-2..3-5) as planned, s (times the troposphere scale when
+    /// sampled).
+    troposphere_dynamic_s: f64,
+    /// The static zenith path error times the Niell wet mapping function, s.
+    troposphere_static_s: f64,
+    /// Dynamic and static slant TEC, el m^-2.
+    ionosphere_dynamic_tec: f64,
+    ionosphere_static_tec: f64,
+}
 
 /// The geometric delay errors of one line of sight for one second, s.
 #[derive(Clone, Copy, Debug, Default)]
@@ -503,9 +525,9 @@ impl ArrayPlan {
                 sights.push(pair);
                 geometric.push(geo);
             }
-            let screen = match (&cfg.troposphere, &self.spectrum) {
-                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(Arc::new(
-                    TroposphereScreen::generate_with_spectrum(
+            let tropo = match (&cfg.troposphere, &self.spectrum) {
+                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
+                    TroposphereScreen::zenith_paths_at_plan(
                         p,
                         spectrum,
                         &plan,
@@ -515,12 +537,12 @@ impl ArrayPlan {
                         code: spec.code.clone(),
                         source,
                     })?,
-                )),
+                ),
                 _ => None,
             };
             let iono = match (&cfg.ionosphere, &self.iono_spectrum) {
-                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(Arc::new(
-                    IonosphereScreen::generate_with_spectrum(
+                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
+                    IonosphereScreen::tec_at_plan(
                         p,
                         spectrum,
                         &plan,
@@ -532,7 +554,7 @@ impl ArrayPlan {
                         code: spec.code.clone(),
                         source,
                     })?,
-                )),
+                ),
                 _ => None,
             };
             let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(
@@ -542,6 +564,46 @@ impl ArrayPlan {
             ));
             let z: f64 = StandardNormal.sample(&mut rng);
             let static_zenith_path_m = cfg.static_zenith_error_m * z;
+            // The atmosphere of every line of sight, in the plan's order (second, source).
+            let mut atmosphere = Vec::with_capacity(duration * units.len());
+            let mut planned = 0;
+            for pair in &sights {
+                for s in &pair[..units.len()] {
+                    let el = s.elevation_rad;
+                    if el < spec.elevation_limit_rad || el <= 0.0 {
+                        atmosphere.push(Atmosphere::default());
+                        continue;
+                    }
+                    let zenith = std::f64::consts::FRAC_PI_2 - el;
+                    // Planned unless the elevation is not a number.
+                    let at_plan = (el >= spec.elevation_limit_rad && el > 0.0).then(|| {
+                        planned += 1;
+                        planned - 1
+                    });
+                    let tec = match (&iono, at_plan) {
+                        (Some(tec), Some(i)) => tec[i],
+                        _ => PlannedTec {
+                            dynamic_el_m2: f64::NAN,
+                            static_el_m2: f64::NAN,
+                        },
+                    };
+                    atmosphere.push(Atmosphere {
+                        airmass_excess: 1.0 / el.sin() - 1.0,
+                        troposphere_dynamic_s: match (&tropo, at_plan) {
+                            (Some(path), Some(i)) => {
+                                TroposphereScreen::slant_delay_s(path[i], zenith)
+                            }
+                            _ => f64::NAN,
+                        },
+                        troposphere_static_s: static_zenith_path_m
+                            * crate::niell::wet_mapping(el, site.geodetic.latitude_rad)
+                            / SPEED_OF_LIGHT_M_S,
+                        ionosphere_dynamic_tec: tec.dynamic_el_m2,
+                        ionosphere_static_tec: tec.static_el_m2,
+                    });
+                }
+            }
+            debug_assert_eq!(planned, plan.len());
             Ok(Station {
                 index: index as u16,
                 code: spec.code.clone(),
@@ -549,11 +611,11 @@ impl ArrayPlan {
                 constraints: Arc::from(Vec::new()),
                 geometric: geometric.into(),
                 kind: Kind::Ground {
-                    site,
                     spec,
-                    screen,
+                    atmosphere: atmosphere.into(),
+                    troposphere: tropo.is_some(),
+                    ionosphere: iono.is_some(),
                     troposphere_scale: 1.0,
-                    iono,
                     static_zenith_path_m,
                 },
                 schedule: cfg.schedule,
@@ -749,12 +811,12 @@ impl Station {
             l.delay.source_position_s = g.source_position_s;
             match &self.kind {
                 Kind::Ground {
-                    site,
                     spec,
-                    screen,
+                    atmosphere,
+                    troposphere,
+                    ionosphere,
                     troposphere_scale,
-                    iono,
-                    static_zenith_path_m,
+                    ..
                 } => {
                     let el = s.elevation_rad;
                     let (sefd_zenith_jy, zenith_opacity) = match role {
@@ -769,20 +831,16 @@ impl Station {
                         l.sefd_jy = sefd_zenith_jy;
                         continue;
                     }
-                    l.sefd_jy = sefd_zenith_jy * (zenith_opacity * (1.0 / el.sin() - 1.0)).exp();
-                    let zenith = std::f64::consts::FRAC_PI_2 - el;
-                    if let Some(screen) = screen {
-                        l.delay.troposphere_dynamic_s =
-                            screen.delay_s(f64::from(t), s.azimuth_rad, zenith) * troposphere_scale;
+                    let a = &atmosphere[k * self.n_sources + role.index()];
+                    l.sefd_jy = sefd_zenith_jy * (zenith_opacity * a.airmass_excess).exp();
+                    if *troposphere {
+                        l.delay.troposphere_dynamic_s = a.troposphere_dynamic_s * troposphere_scale;
                     }
-                    if let Some(iono) = iono {
-                        l.delay.ionosphere_dynamic_tec =
-                            iono.dynamic_tec(f64::from(t), s.azimuth_rad, zenith);
-                        l.delay.ionosphere_static_tec = iono.static_tec(zenith);
+                    if *ionosphere {
+                        l.delay.ionosphere_dynamic_tec = a.ionosphere_dynamic_tec;
+                        l.delay.ionosphere_static_tec = a.ionosphere_static_tec;
                     }
-                    l.delay.troposphere_static_s = static_zenith_path_m
-                        * crate::niell::wet_mapping(el, site.geodetic.latitude_rad)
-                        / SPEED_OF_LIGHT_M_S;
+                    l.delay.troposphere_static_s = a.troposphere_static_s;
                 }
                 Kind::Space { sefd_jy } => {
                     l.sefd_jy = sefd_jy[role.index()];

@@ -402,17 +402,150 @@ impl LocalClock {
 /// MS-TID (dynamic) and the static VTEC error.
 #[derive(Debug, Clone)]
 pub struct IonosphereScreen {
+    pass: Pass,
+    /// Unit-`C_i` vertical-TEC screen (m^5/6: multiply by `C_i` in TECU m^-5/6 for TECU).
+    screen: TroposphereScreen,
+}
+
+/// Everything of a station's ionosphere but the screen's values: the parameters, the clock,
+/// the MS-TID and the per-pass draws.
+#[derive(Debug, Clone)]
+struct Pass {
     params: IonosphereParams,
     latitude_rad: f64,
     clock: LocalClock,
-    /// Unit-`C_i` vertical-TEC screen (m^5/6: multiply by `C_i` in TECU m^-5/6 for TECU).
-    screen: TroposphereScreen,
     /// Unit vector (east, north) of MS-TID travel.
     tid_e: f64,
     tid_n: f64,
     tid_phase_rad: f64,
     /// Per-pass vertical-TEC error (el m^-2).
     static_vtec_el_m2: f64,
+}
+
+impl Pass {
+    /// Check the inputs, convert the plan to pierce offsets at `H_i`, and draw the pass (in
+    /// order: the MS-TID phase, the static VTEC error, the screen's seed).
+    fn draw(
+        params: &IonosphereParams,
+        plan: &PiercePlan,
+        latitude_rad: f64,
+        clock: LocalClock,
+        seed: u64,
+    ) -> Result<(Self, PiercePlan, u64), IonosphereError> {
+        use crate::troposphere::plan::Planned;
+        params.validate()?;
+        if !latitude_rad.is_finite() {
+            return Err(IonosphereError::NotPositive {
+                name: "latitude_rad (finite)",
+                value: latitude_rad,
+            });
+        }
+        let mut offsets = PiercePlan::new();
+        offsets.points.reserve_exact(plan.len());
+        for (index, &(t_s, p)) in plan.points.iter().enumerate() {
+            match p {
+                Planned::AzZen {
+                    azimuth_rad,
+                    zenith_rad,
+                } => {
+                    if !(t_s.is_finite()
+                        && azimuth_rad.is_finite()
+                        && (0.0..=FRAC_PI_2).contains(&zenith_rad))
+                    {
+                        return Err(IonosphereError::BadLineOfSight {
+                            index,
+                            t_s,
+                            zenith_rad,
+                        });
+                    }
+                    let (e, n) = params.pierce_offset_m(azimuth_rad, zenith_rad);
+                    offsets.push_offset(t_s, e, n);
+                }
+                Planned::Offset { east_m, north_m } => offsets.push_offset(t_s, east_m, north_m),
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let tid_phase_rad = 2.0 * PI * rng.random::<f64>();
+        let z: f64 = StandardNormal.sample(&mut rng);
+        let static_vtec_el_m2 = z * params.static_vtec_sigma_tecu * TECU;
+        let screen_seed: u64 = rng.random();
+        let az = IonosphereParams::travel_azimuth_rad(latitude_rad);
+        let pass = Self {
+            params: *params,
+            latitude_rad,
+            clock,
+            tid_e: az.sin(),
+            tid_n: az.cos(),
+            tid_phase_rad,
+            static_vtec_el_m2,
+        };
+        Ok((pass, offsets, screen_seed))
+    }
+
+    fn c_i_tecu(&self, t_s: f64) -> f64 {
+        self.params.fixed_c_i_tecu.unwrap_or_else(|| {
+            structure_coefficient_at_latitude(
+                self.clock.local_time_h(t_s),
+                self.clock.day_of_year(t_s),
+                self.latitude_rad,
+            )
+        })
+    }
+
+    /// [`IonosphereScreen::dynamic_tec`] with the unit screen's zenith path at the pierce
+    /// offset (east, north) given by `zenith_path`.
+    fn dynamic_tec(
+        &self,
+        t_s: f64,
+        azimuth_rad: f64,
+        zenith_ground_rad: f64,
+        zenith_path: impl Fn(f64, f64) -> f64,
+    ) -> f64 {
+        let c_i = self.c_i_tecu(t_s);
+        let tid = ms_tid_amplitude_tecu(c_i);
+        self.slant(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
+            let along = e * self.tid_e + n * self.tid_n;
+            let arg = 2.0 * PI * (along - self.params.speed_m_s * t_s)
+                / self.params.tid_wavelength_m
+                + self.tid_phase_rad;
+            TECU * (c_i * zenith_path(e, n) + tid * arg.sin())
+        })
+    }
+
+    fn static_tec(&self, zenith_ground_rad: f64) -> f64 {
+        if !(0.0..=FRAC_PI_2).contains(&zenith_ground_rad) {
+            return f64::NAN;
+        }
+        self.static_vtec_el_m2 / self.params.static_zenith_rad(zenith_ground_rad).cos()
+    }
+
+    fn slant(
+        &self,
+        t_s: f64,
+        azimuth_rad: f64,
+        zenith_ground_rad: f64,
+        vertical: impl Fn(f64, f64) -> f64,
+    ) -> f64 {
+        if !(t_s.is_finite()
+            && azimuth_rad.is_finite()
+            && (0.0..=FRAC_PI_2).contains(&zenith_ground_rad))
+        {
+            return f64::NAN;
+        }
+        let zi = self.params.screen_zenith_rad(zenith_ground_rad);
+        let d = self.params.earth_radius_m * (zenith_ground_rad - zi);
+        let (e, n) = (d * azimuth_rad.sin(), d * azimuth_rad.cos());
+        vertical(e, n) / zi.cos().sqrt()
+    }
+}
+
+/// The dynamic and static slant TEC (el m^-2) of one planned line of sight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannedTec {
+    /// [`IonosphereScreen::dynamic_tec`].
+    pub dynamic_el_m2: f64,
+    /// [`IonosphereScreen::static_tec`].
+    pub static_el_m2: f64,
 }
 
 impl IonosphereScreen {
@@ -448,81 +581,71 @@ impl IonosphereScreen {
         clock: LocalClock,
         seed: u64,
     ) -> Result<Self, IonosphereError> {
-        use crate::troposphere::plan::Planned;
-        params.validate()?;
-        if !latitude_rad.is_finite() {
-            return Err(IonosphereError::NotPositive {
-                name: "latitude_rad (finite)",
-                value: latitude_rad,
-            });
-        }
-        let mut offsets = PiercePlan::new();
-        for (index, &(t_s, p)) in plan.points.iter().enumerate() {
-            match p {
-                Planned::AzZen {
-                    azimuth_rad,
-                    zenith_rad,
-                } => {
-                    if !(t_s.is_finite()
-                        && azimuth_rad.is_finite()
-                        && (0.0..=FRAC_PI_2).contains(&zenith_rad))
-                    {
-                        return Err(IonosphereError::BadLineOfSight {
-                            index,
-                            t_s,
-                            zenith_rad,
-                        });
-                    }
-                    let (e, n) = params.pierce_offset_m(azimuth_rad, zenith_rad);
-                    offsets.push_offset(t_s, e, n);
-                }
-                Planned::Offset { east_m, north_m } => offsets.push_offset(t_s, east_m, north_m),
-            }
-        }
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let tid_phase_rad = 2.0 * PI * rng.random::<f64>();
-        let z: f64 = StandardNormal.sample(&mut rng);
-        let static_vtec_el_m2 = z * params.static_vtec_sigma_tecu * TECU;
-        let screen_seed: u64 = rng.random();
+        let (pass, offsets, screen_seed) = Pass::draw(params, plan, latitude_rad, clock, seed)?;
         let screen = TroposphereScreen::generate_with_spectrum(
             &params.screen_params(latitude_rad),
             spectrum,
             &offsets,
             screen_seed,
         )?;
-        let az = IonosphereParams::travel_azimuth_rad(latitude_rad);
-        Ok(Self {
-            params: *params,
-            latitude_rad,
-            clock,
-            screen,
-            tid_e: az.sin(),
-            tid_n: az.cos(),
-            tid_phase_rad,
-            static_vtec_el_m2,
-        })
+        Ok(Self { pass, screen })
+    }
+
+    /// The dynamic and static slant TEC of every point of `plan`, in plan order: bit for bit
+    /// [`Self::dynamic_tec`] and [`Self::static_tec`] of the ionosphere
+    /// [`Self::generate_with_spectrum`] makes with the same arguments, at each planned line of
+    /// sight (NaN for a planned offset, which has no zenith angle), without keeping the
+    /// screen ([`TroposphereScreen::zenith_paths_at_plan`]: a fraction of its memory and time).
+    pub fn tec_at_plan(
+        params: &IonosphereParams,
+        spectrum: &TroposphereSpectrum,
+        plan: &PiercePlan,
+        latitude_rad: f64,
+        clock: LocalClock,
+        seed: u64,
+    ) -> Result<Vec<PlannedTec>, IonosphereError> {
+        use crate::troposphere::plan::Planned;
+        let (pass, offsets, screen_seed) = Pass::draw(params, plan, latitude_rad, clock, seed)?;
+        let paths = TroposphereScreen::zenith_paths_at_plan(
+            &params.screen_params(latitude_rad),
+            spectrum,
+            &offsets,
+            screen_seed,
+        )?;
+        Ok(plan
+            .points
+            .iter()
+            .zip(paths)
+            .map(|(&(t_s, p), path)| match p {
+                Planned::AzZen {
+                    azimuth_rad,
+                    zenith_rad,
+                } => PlannedTec {
+                    dynamic_el_m2: pass.dynamic_tec(t_s, azimuth_rad, zenith_rad, |_, _| path),
+                    static_el_m2: pass.static_tec(zenith_rad),
+                },
+                Planned::Offset { .. } => PlannedTec {
+                    dynamic_el_m2: f64::NAN,
+                    static_el_m2: f64::NAN,
+                },
+            })
+            .collect())
     }
 
     /// The parameters.
     pub fn params(&self) -> &IonosphereParams {
-        &self.params
+        &self.pass.params
     }
 
     /// The station's local clock.
     pub fn clock(&self) -> &LocalClock {
-        &self.clock
+        &self.pass.clock
     }
 
     /// Structure coefficient `C_i` (TECU m^-5/6) at `t_s` s after the start: the fixed value
     /// if set, else [`structure_coefficient_at_latitude`] at the station's local time.
     pub fn c_i_tecu(&self, t_s: f64) -> f64 {
-        self.params.fixed_c_i_tecu.unwrap_or_else(|| {
-            structure_coefficient_at_latitude(
-                self.clock.local_time_h(t_s),
-                self.clock.day_of_year(t_s),
-                self.latitude_rad,
-            )
-        })
+        self.pass.c_i_tecu(t_s)
     }
 
     /// MS-TID amplitude (TECU) at `t_s`: `C_i(t) / 1e-4 x 1 TECU`.
@@ -532,7 +655,7 @@ impl IonosphereScreen {
 
     /// The per-pass MS-TID phase (rad).
     pub fn ms_tid_phase_rad(&self) -> f64 {
-        self.tid_phase_rad
+        self.pass.tid_phase_rad
     }
 
     /// Vertical TEC (el m^-2) of the Kolmogorov screen at pierce offset (east, north) metres
@@ -543,53 +666,48 @@ impl IonosphereScreen {
 
     /// Vertical TEC (el m^-2) of the MS-TID at pierce offset (east, north) at `t_s`.
     pub fn ms_tid_vtec_at(&self, t_s: f64, east_m: f64, north_m: f64) -> f64 {
-        let along = east_m * self.tid_e + north_m * self.tid_n;
-        let arg = 2.0 * PI * (along - self.params.speed_m_s * t_s) / self.params.tid_wavelength_m
-            + self.tid_phase_rad;
+        let p = &self.pass;
+        let along = east_m * p.tid_e + north_m * p.tid_n;
+        let arg = 2.0 * PI * (along - p.params.speed_m_s * t_s) / p.params.tid_wavelength_m
+            + p.tid_phase_rad;
         self.ms_tid_amplitude_tecu(t_s) * TECU * arg.sin()
     }
 
     /// Slant dynamic TEC (el m^-2) of the Kolmogorov screen alone.
     pub fn turbulence_tec(&self, t_s: f64, azimuth_rad: f64, zenith_ground_rad: f64) -> f64 {
-        self.slant(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
-            self.turbulence_vtec_at(t_s, e, n)
-        })
+        self.pass
+            .slant(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
+                self.turbulence_vtec_at(t_s, e, n)
+            })
     }
 
     /// Slant dynamic TEC (el m^-2) of the MS-TID alone.
     pub fn ms_tid_tec(&self, t_s: f64, azimuth_rad: f64, zenith_ground_rad: f64) -> f64 {
-        self.slant(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
-            self.ms_tid_vtec_at(t_s, e, n)
-        })
+        self.pass
+            .slant(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
+                self.ms_tid_vtec_at(t_s, e, n)
+            })
     }
 
     /// Slant dynamic TEC (el m^-2) of a line of sight at azimuth and ground zenith angle (rad)
     /// at `t_s`: (screen + MS-TID) at the pierce point at `H_i` times `sqrt(sec Z_i)`. NaN for a
     /// zenith angle outside `[0, pi/2]` or non-finite input.
     pub fn dynamic_tec(&self, t_s: f64, azimuth_rad: f64, zenith_ground_rad: f64) -> f64 {
-        let c_i = self.c_i_tecu(t_s);
-        let tid = ms_tid_amplitude_tecu(c_i);
-        self.slant(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
-            let along = e * self.tid_e + n * self.tid_n;
-            let arg = 2.0 * PI * (along - self.params.speed_m_s * t_s)
-                / self.params.tid_wavelength_m
-                + self.tid_phase_rad;
-            TECU * (c_i * self.screen.zenith_path_m(t_s, e, n) + tid * arg.sin())
-        })
+        self.pass
+            .dynamic_tec(t_s, azimuth_rad, zenith_ground_rad, |e, n| {
+                self.screen.zenith_path_m(t_s, e, n)
+            })
     }
 
     /// Static slant TEC error (el m^-2) at ground zenith angle `Z_g`: the per-pass VTEC error
     /// times `sec Z_F` at `H_F` (eq 3-13 geometry).
     pub fn static_tec(&self, zenith_ground_rad: f64) -> f64 {
-        if !(0.0..=FRAC_PI_2).contains(&zenith_ground_rad) {
-            return f64::NAN;
-        }
-        self.static_vtec_el_m2 / self.params.static_zenith_rad(zenith_ground_rad).cos()
+        self.pass.static_tec(zenith_ground_rad)
     }
 
     /// The per-pass vertical-TEC error (el m^-2).
     pub fn static_vtec_el_m2(&self) -> f64 {
-        self.static_vtec_el_m2
+        self.pass.static_vtec_el_m2
     }
 
     /// Total slant TEC error (el m^-2): [`Self::dynamic_tec`] + [`Self::static_tec`].
@@ -602,26 +720,50 @@ impl IonosphereScreen {
         if !(0.0..=FRAC_PI_2).contains(&zenith_ground_rad) {
             return false;
         }
-        let (e, n) = self.params.pierce_offset_m(azimuth_rad, zenith_ground_rad);
+        let (e, n) = self
+            .pass
+            .params
+            .pierce_offset_m(azimuth_rad, zenith_ground_rad);
         self.screen.covers(t_s, e, n)
     }
+}
 
-    fn slant(
-        &self,
-        t_s: f64,
-        azimuth_rad: f64,
-        zenith_ground_rad: f64,
-        vertical: impl Fn(f64, f64) -> f64,
-    ) -> f64 {
-        if !(t_s.is_finite()
-            && azimuth_rad.is_finite()
-            && (0.0..=FRAC_PI_2).contains(&zenith_ground_rad))
-        {
-            return f64::NAN;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plan-only evaluation gives the generated ionosphere's dynamic and static TEC at the
+    /// planned lines of sight bit for bit (`C_i` varying with local time).
+    #[test]
+    fn tec_at_plan_matches_the_generated_ionosphere() {
+        let p = IonosphereParams::paper_default();
+        let spectrum = p.unit_spectrum();
+        let clock = LocalClock::from_parts(20.0, 355.8, -1.8);
+        let lat = 0.6;
+        let mut plan = PiercePlan::new();
+        for i in 0..7200 {
+            let t = i as f64;
+            plan.push_line_of_sight(t, 1.0 + 2e-4 * t, 0.9 - 5e-5 * t);
+            plan.push_line_of_sight(t, 1.04 + 2e-4 * t, 0.93 - 5e-5 * t);
         }
-        let zi = self.params.screen_zenith_rad(zenith_ground_rad);
-        let d = self.params.earth_radius_m * (zenith_ground_rad - zi);
-        let (e, n) = (d * azimuth_rad.sin(), d * azimuth_rad.cos());
-        vertical(e, n) / zi.cos().sqrt()
+        let full = IonosphereScreen::generate_with_spectrum(&p, &spectrum, &plan, lat, clock, 3)
+            .expect("generate");
+        let got = IonosphereScreen::tec_at_plan(&p, &spectrum, &plan, lat, clock, 3).expect("plan");
+        assert_eq!(got.len(), plan.len());
+        for (&(t, pt), g) in plan.points.iter().zip(&got) {
+            let crate::troposphere::plan::Planned::AzZen {
+                azimuth_rad,
+                zenith_rad,
+            } = pt
+            else {
+                unreachable!("lines of sight only")
+            };
+            let dynamic = full.dynamic_tec(t, azimuth_rad, zenith_rad);
+            assert_eq!(g.dynamic_el_m2.to_bits(), dynamic.to_bits(), "t = {t}");
+            assert_eq!(
+                g.static_el_m2.to_bits(),
+                full.static_tec(zenith_rad).to_bits()
+            );
+        }
     }
 }

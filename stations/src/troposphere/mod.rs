@@ -36,7 +36,11 @@
 //!    `128 dx` and are cross-faded with `cos`/`sin` weights (the sum of squares is 1, so the
 //!    variance is exact and the D error is `< 1e-3`). Values are bilinear in the patch.
 //!    Segments are placed only where the [`PiercePlan`] needs them, so a 15-h track costs
-//!    ~40 patches, not a 540 km x km grid.
+//!    ~40 patches, not a 540 km x km grid. When only the planned points' values are wanted
+//!    ([`TroposphereScreen::zenith_paths_at_plan`], what the station stage uses), only the
+//!    rows those points read are transformed along the wind and kept, and each segment is
+//!    dropped once the points past it are evaluated: the same values, bit for bit, for a
+//!    fraction of the time and memory.
 //! 5. **Noise**: the FFT noise is standard normal, from xoshiro256++ (seeded from the
 //!    station's `ChaCha8Rng`) through a 4096-bin inverse-normal table (linear inside a bin,
 //!    exact in the two outermost bins; error < 0.01 sigma within 3.3 sigma).

@@ -32,6 +32,65 @@ const MAX_CELLS: u64 = 400_000_000;
 
 /// Patch x origin and its clusters (y_lo, y_hi, ny).
 type SegmentLayout = (f64, Vec<(f64, f64, usize)>);
+/// A planned point in the screen frame: along-wind x, cross-wind y (m), index in the plan.
+type ScreenPoint = (f64, f64, usize);
+
+/// The rows (along x) of a periodic grid of `nx` columns: every row, or only the rows some
+/// planned point reads ([`TroposphereScreen::zenith_paths_at_plan`]).
+#[derive(Debug, Clone, Default)]
+struct Rows {
+    nx: usize,
+    /// Per row: its position in `data` (in rows), `u32::MAX` if not kept; empty: every row is
+    /// kept, in order.
+    slot: Vec<u32>,
+    /// Values (m), the kept rows one after the other.
+    data: Vec<f32>,
+}
+
+impl Rows {
+    /// Storage for rows of `nx` values: every row if `keep` is `None`, else the marked ones.
+    fn new(nx: usize, ny: usize, keep: Option<&[bool]>) -> Self {
+        let mut slot = Vec::new();
+        let mut kept = ny;
+        if let Some(keep) = keep {
+            kept = 0;
+            slot = keep
+                .iter()
+                .map(|&k| {
+                    if k {
+                        kept += 1;
+                        (kept - 1) as u32
+                    } else {
+                        u32::MAX
+                    }
+                })
+                .collect();
+        }
+        Self {
+            nx,
+            slot,
+            data: Vec::with_capacity(kept * nx),
+        }
+    }
+
+    /// Append row `iy` if it is kept (rows arrive in increasing `iy`).
+    fn push(&mut self, iy: usize, row: impl Iterator<Item = f32>) {
+        if self.slot.is_empty() || self.slot[iy] != u32::MAX {
+            self.data.extend(row);
+        }
+    }
+
+    /// Row `iy`. Panics if it was not kept (only planned points are evaluated then).
+    #[inline]
+    fn row(&self, iy: usize) -> &[f32] {
+        let r = if self.slot.is_empty() {
+            iy
+        } else {
+            self.slot[iy] as usize
+        };
+        &self.data[r * self.nx..][..self.nx]
+    }
+}
 
 /// The low band: one periodic coarse FFT grid over the whole planned region.
 #[derive(Debug, Clone)]
@@ -43,25 +102,32 @@ struct LowGrid {
     step: f64,
     nx: usize,
     ny: usize,
-    /// Values (m), layout `iy * nx + ix`.
-    data: Vec<f32>,
+    /// Values (m), row `iy` along x.
+    rows: Rows,
 }
 
 impl LowGrid {
+    /// First of the four rows the bicubic stencil at `y` reads, and the fractional position.
+    #[inline]
+    fn row0(&self, y: f64) -> (usize, f64) {
+        let v = (y - self.y_origin) / self.step;
+        let iv = v.floor();
+        ((iv as i64 - 1).rem_euclid(self.ny as i64) as usize, v - iv)
+    }
+
     /// Catmull-Rom bicubic interpolation, periodic.
     fn value(&self, x: f64, y: f64) -> f64 {
         let u = (x - self.x_origin) / self.step;
-        let v = (y - self.y_origin) / self.step;
-        let (iu, iv) = (u.floor(), v.floor());
+        let iu = u.floor();
+        let (j0, fv) = self.row0(y);
         let wu = catmull_rom(u - iu);
-        let wv = catmull_rom(v - iv);
-        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let wv = catmull_rom(fv);
+        let nx = self.nx as i64;
         let i0 = (iu as i64 - 1).rem_euclid(nx) as usize;
-        let j0 = (iv as i64 - 1).rem_euclid(ny) as usize;
         let cols: [usize; 4] = std::array::from_fn(|a| (i0 + a) % self.nx);
         let mut sum = 0.0;
         for (b, &wb) in wv.iter().enumerate() {
-            let row = &self.data[((j0 + b) % self.ny) * self.nx..][..self.nx];
+            let row = self.rows.row((j0 + b) % self.ny);
             let r: f64 = cols
                 .iter()
                 .zip(&wu)
@@ -94,8 +160,8 @@ struct Patch {
     /// Cross-wind coordinate (m) of cell row 0.
     y_origin: f64,
     ny: usize,
-    /// Values (m), layout `iy * PATCH_NX + ix`.
-    data: Vec<f32>,
+    /// Values (m), row `iy` along x (`PATCH_NX` columns).
+    rows: Rows,
 }
 
 #[derive(Debug, Clone)]
@@ -152,6 +218,87 @@ impl TroposphereScreen {
         plan: &PiercePlan,
         seed: u64,
     ) -> Result<Self, TroposphereError> {
+        let (mut screen, _) = Self::lay_out(params, plan)?;
+        let n_patches = screen.segments.iter().map(|s| s.patches.len()).sum();
+        let keep = vec![Keep::All; n_patches];
+        screen.draw(spectrum, seed, Keep::All, &keep, |_, _| {});
+        Ok(screen)
+    }
+
+    /// The zenith path (m) at every point of `plan`, in plan order: bit for bit what
+    /// [`Self::zenith_path_m`] of the screen [`Self::generate_with_spectrum`] makes gives at
+    /// those points (for a line of sight, at its pierce offset
+    /// [`TroposphereParams::pierce_offset_m`]). The same noise is drawn, but only the grid rows
+    /// these points read are transformed along the wind and kept, and each segment's patches
+    /// are dropped once the points after it no longer need them: the memory is that of the
+    /// low band and two segments of planned rows, not of the whole screen.
+    pub fn zenith_paths_at_plan(
+        params: &TroposphereParams,
+        spectrum: &TroposphereSpectrum,
+        plan: &PiercePlan,
+        seed: u64,
+    ) -> Result<Vec<f64>, TroposphereError> {
+        let (mut screen, pts) = Self::lay_out(params, plan)?;
+        // Global index (in drawing order) of the first patch of each segment.
+        let mut first = Vec::with_capacity(screen.segments.len());
+        let mut n_patches = 0;
+        for seg in &screen.segments {
+            first.push(n_patches);
+            n_patches += seg.patches.len();
+        }
+        // The rows every planned point reads: four of the low grid, two of the nearest patch
+        // of its segment and, when cross-fading, two of the previous segment's.
+        let mut low_rows = vec![false; screen.low.ny];
+        let mut patch_rows: Vec<Vec<bool>> = screen
+            .segments
+            .iter()
+            .flat_map(|s| s.patches.iter().map(|p| vec![false; p.ny]))
+            .collect();
+        for &(x, y, _) in &pts {
+            let (j0, _) = screen.low.row0(y);
+            for b in 0..4 {
+                low_rows[(j0 + b) % screen.low.ny] = true;
+            }
+            let (k, _, prev) = screen.segment_weights(x);
+            for j in std::iter::once(k).chain(prev.map(|(j, _)| j)) {
+                let seg = &screen.segments[j];
+                if let Some(ip) = nearest_patch_index(seg, y) {
+                    let (j0, j1, _) = screen.patch_rows(&seg.patches[ip], y);
+                    let rows = &mut patch_rows[first[j] + ip];
+                    rows[j0] = true;
+                    rows[j1] = true;
+                }
+            }
+        }
+        let keep: Vec<Keep> = patch_rows.iter().map(|r| Keep::Rows(r)).collect();
+        let mut out = vec![f64::NAN; pts.len()];
+        let mut next = 0;
+        screen.draw(spectrum, seed, Keep::Rows(&low_rows), &keep, |screen, k| {
+            // Points are sorted along the wind, so their segments do not decrease.
+            while let Some(&(x, y, index)) = pts.get(next) {
+                if screen.segment_weights(x).0 != k {
+                    break;
+                }
+                out[index] = screen.low.value(x, y) + screen.high_band(x, y);
+                next += 1;
+            }
+            // Later points read segment k and later ones only.
+            if k > 0 {
+                for p in &mut screen.segments[k - 1].patches {
+                    p.rows = Rows::default();
+                }
+            }
+        });
+        debug_assert_eq!(next, pts.len());
+        Ok(out)
+    }
+
+    /// The screen's geometry for `plan` (segments, patch and low-grid sizes, no values yet) and
+    /// the planned points in the screen frame `(x, y, index in the plan)`, sorted along the wind.
+    fn lay_out(
+        params: &TroposphereParams,
+        plan: &PiercePlan,
+    ) -> Result<(Self, Vec<ScreenPoint>), TroposphereError> {
         params.validate()?;
         if plan.is_empty() {
             return Err(TroposphereError::EmptyPlan);
@@ -183,12 +330,12 @@ impl TroposphereScreen {
                 step: 1.0,
                 nx: 1,
                 ny: 1,
-                data: vec![0.0],
+                rows: Rows::default(),
             },
         };
 
         // Planned points in the screen frame, sorted along the wind.
-        let mut pts: Vec<(f64, f64)> = Vec::with_capacity(plan.len());
+        let mut pts: Vec<ScreenPoint> = Vec::with_capacity(plan.len());
         for (index, &(t_s, p)) in plan.points.iter().enumerate() {
             let (e, n) = match p {
                 Planned::AzZen {
@@ -219,7 +366,8 @@ impl TroposphereScreen {
                     (east_m, north_m)
                 }
             };
-            pts.push(screen.screen_xy(t_s, e, n));
+            let (x, y) = screen.screen_xy(t_s, e, n);
+            pts.push((x, y, index));
         }
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         screen.x_min = pts[0].0;
@@ -230,15 +378,17 @@ impl TroposphereScreen {
         // Clusters of cross-wind positions per segment.
         let mut layout: Vec<SegmentLayout> = Vec::with_capacity(n_seg);
         let mut total_cells: u64 = 0;
+        let mut ys: Vec<f64> = Vec::new();
         for k in 0..n_seg {
             let a = screen.x0 + k as f64 * pitch_m;
             let b = a + pitch_m + fade_m;
             let lo = pts.partition_point(|p| p.0 < a);
             let hi = pts.partition_point(|p| p.0 < b);
-            let mut ys: Vec<f64> = pts[lo..hi].iter().map(|p| p.1).collect();
-            ys.sort_by(f64::total_cmp);
+            ys.clear();
+            ys.extend(pts[lo..hi].iter().map(|p| p.1));
+            ys.sort_unstable_by(f64::total_cmp);
             let mut clusters: Vec<(f64, f64)> = Vec::new();
-            for y in ys {
+            for &y in &ys {
                 match clusters.last_mut() {
                     Some(c) if y - c.1 <= 2.0 * margin_m => c.1 = y,
                     _ => clusters.push((y, y)),
@@ -286,55 +436,84 @@ impl TroposphereScreen {
                 limit: MAX_CELLS,
             });
         }
-
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut normal = FastNormal::new(&mut rng);
-        let mut work = FftWork::new();
-
-        // Low band: Phi W on the coarse periodic grid, evaluated by bicubic interpolation.
-        let data = low_band_field(&mut work, spectrum, ks, (low_nx, low_ny, step), &mut normal);
         screen.low = LowGrid {
             x_origin: screen.x_min - fade_m - 0.5 * low_margin,
             y_origin: 0.5 * (y_min + y_max) - 0.5 * low_ny as f64 * step,
             step,
             nx: low_nx,
             ny: low_ny,
-            data,
+            rows: Rows::default(),
         };
+        screen.segments = layout
+            .into_iter()
+            .map(|(x_origin, cl)| Segment {
+                x_origin,
+                patches: cl
+                    .into_iter()
+                    .map(|(y_lo, y_hi, ny)| Patch {
+                        y_lo,
+                        y_hi,
+                        y_origin: 0.5 * (y_lo + y_hi) - 0.5 * ny as f64 * dx,
+                        ny,
+                        rows: Rows::default(),
+                    })
+                    .collect(),
+            })
+            .collect();
+        Ok((screen, pts))
+    }
+
+    /// Draw the field of a laid-out screen from `seed`, keeping the rows `low` of the low grid
+    /// and `patches[g]` of the `g`-th patch (in drawing order: segments along the wind, then
+    /// their patches); `segment_done(self, k)` runs once segment `k`'s patches are drawn.
+    fn draw(
+        &mut self,
+        spectrum: &TroposphereSpectrum,
+        seed: u64,
+        low: Keep,
+        patches: &[Keep],
+        mut segment_done: impl FnMut(&mut Self, usize),
+    ) {
+        let ks = 2.0 * PI / (SPLIT_CELLS * self.dx);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut normal = FastNormal::new(&mut rng);
+        let mut work = FftWork::new();
+
+        // Low band: Phi W on the coarse periodic grid, evaluated by bicubic interpolation.
+        let (nx, ny, step) = (self.low.nx, self.low.ny, self.low.step);
+        self.low.rows = low_band_field(&mut work, spectrum, ks, (nx, ny, step), &mut normal, low);
 
         // High band: FFT patches; the imaginary part of each transform is the next patch of the
         // same width.
+        let order: Vec<(usize, usize)> = (0..self.segments.len())
+            .flat_map(|k| (0..self.segments[k].patches.len()).map(move |i| (k, i)))
+            .collect();
         let mut amp_tables: HashMap<usize, Vec<f32>> = HashMap::new();
-        let mut spare: Option<(usize, Vec<f32>)> = None;
-        for (x_origin, cl) in layout {
-            let mut seg = Segment {
-                x_origin,
-                patches: Vec::with_capacity(cl.len()),
+        let mut spare: Option<(usize, Rows)> = None;
+        for (g, &(k, i)) in order.iter().enumerate() {
+            let ny = self.segments[k].patches[i].ny;
+            let rows = match spare.take() {
+                Some((sny, d)) if sny == ny => d,
+                _ => {
+                    let amps = amp_tables
+                        .entry(ny)
+                        .or_insert_with(|| high_band_amplitudes(&self.params, spectrum, ks, ny));
+                    // The imaginary part serves the next patch if it has the same width.
+                    let next = order
+                        .get(g + 1)
+                        .filter(|&&(k1, i1)| self.segments[k1].patches[i1].ny == ny)
+                        .map_or(Keep::Nothing, |_| patches[g + 1]);
+                    let (re, im) =
+                        high_band_field(&mut work, amps, ny, &mut normal, patches[g], next);
+                    spare = Some((ny, im));
+                    re
+                }
             };
-            for (y_lo, y_hi, ny) in cl {
-                let data = match spare.take() {
-                    Some((sny, d)) if sny == ny => d,
-                    _ => {
-                        let amps = amp_tables
-                            .entry(ny)
-                            .or_insert_with(|| high_band_amplitudes(params, spectrum, ks, ny));
-                        let (re, im) = high_band_field(&mut work, amps, ny, &mut normal);
-                        spare = Some((ny, im));
-                        re
-                    }
-                };
-                let y_origin = 0.5 * (y_lo + y_hi) - 0.5 * ny as f64 * dx;
-                seg.patches.push(Patch {
-                    y_lo,
-                    y_hi,
-                    y_origin,
-                    ny,
-                    data,
-                });
+            self.segments[k].patches[i].rows = rows;
+            if order.get(g + 1).is_none_or(|&(k1, _)| k1 != k) {
+                segment_done(self, k);
             }
-            screen.segments.push(seg);
         }
-        Ok(screen)
     }
 
     /// The parameters the screen was generated with.
@@ -371,7 +550,14 @@ impl TroposphereScreen {
             return f64::NAN;
         }
         let (e, n) = self.params.pierce_offset_m(azimuth_rad, zenith_rad);
-        self.zenith_path_m(t_s, e, n) * (1.0 / zenith_rad.cos()).sqrt() / SPEED_OF_LIGHT_M_S
+        Self::slant_delay_s(self.zenith_path_m(t_s, e, n), zenith_rad)
+    }
+
+    /// The line-of-sight delay (s) of a zenith path (m) at zenith angle `zenith_rad`: times
+    /// `sqrt(sec Z)` over `c`, as [`Self::delay_s`] scales the screen (with the zenith paths
+    /// of [`Self::zenith_paths_at_plan`], the delays of the planned lines of sight).
+    pub fn slant_delay_s(zenith_path_m: f64, zenith_rad: f64) -> f64 {
+        zenith_path_m * (1.0 / zenith_rad.cos()).sqrt() / SPEED_OF_LIGHT_M_S
     }
 
     /// True if (t, east, north) lies inside the planned region, where the statistics of eqs
@@ -425,23 +611,34 @@ impl TroposphereScreen {
             return 0.0;
         };
         let u = (x - seg.x_origin) / self.dx;
-        let v = (y - p.y_origin) / self.dx;
-        let (iu, iv) = (u.floor(), v.floor());
-        let (fu, fv) = (u - iu, v - iv);
-        let nx = PATCH_NX as i64;
-        let ny = p.ny as i64;
-        let i0 = (iu as i64).rem_euclid(nx) as usize;
-        let j0 = (iv as i64).rem_euclid(ny) as usize;
+        let iu = u.floor();
+        let fu = u - iu;
+        let (j0, j1, fv) = self.patch_rows(p, y);
+        let i0 = (iu as i64).rem_euclid(PATCH_NX as i64) as usize;
         let i1 = (i0 + 1) % PATCH_NX;
-        let j1 = (j0 + 1) % p.ny;
-        let at = |i: usize, j: usize| f64::from(p.data[j * PATCH_NX + i]);
-        (1.0 - fv) * ((1.0 - fu) * at(i0, j0) + fu * at(i1, j0))
-            + fv * ((1.0 - fu) * at(i0, j1) + fu * at(i1, j1))
+        let (r0, r1) = (p.rows.row(j0), p.rows.row(j1));
+        (1.0 - fv) * ((1.0 - fu) * f64::from(r0[i0]) + fu * f64::from(r0[i1]))
+            + fv * ((1.0 - fu) * f64::from(r1[i0]) + fu * f64::from(r1[i1]))
+    }
+
+    /// The two rows of patch `p` the bilinear interpolation at `y` reads, and the fractional
+    /// position between them.
+    #[inline]
+    fn patch_rows(&self, p: &Patch, y: f64) -> (usize, usize, f64) {
+        let v = (y - p.y_origin) / self.dx;
+        let iv = v.floor();
+        let j0 = (iv as i64).rem_euclid(p.ny as i64) as usize;
+        (j0, (j0 + 1) % p.ny, v - iv)
     }
 }
 
 /// The patch of `seg` whose planned cross-wind range is nearest to `y`.
 fn nearest_patch(seg: &Segment, y: f64) -> Option<&Patch> {
+    nearest_patch_index(seg, y).map(|i| &seg.patches[i])
+}
+
+/// Index of [`nearest_patch`] in `seg.patches` (the first of equally near ones).
+fn nearest_patch_index(seg: &Segment, y: f64) -> Option<usize> {
     let dist = |p: &Patch| {
         if y < p.y_lo {
             p.y_lo - y
@@ -453,7 +650,41 @@ fn nearest_patch(seg: &Segment, y: f64) -> Option<&Patch> {
     };
     seg.patches
         .iter()
-        .min_by(|a, b| dist(a).total_cmp(&dist(b)))
+        .enumerate()
+        .min_by(|a, b| dist(a.1).total_cmp(&dist(b.1)))
+        .map(|(i, _)| i)
+}
+
+/// Which rows of a grid to transform along x and keep.
+#[derive(Debug, Clone, Copy)]
+enum Keep<'a> {
+    /// Every row.
+    All,
+    /// The rows marked `true`.
+    Rows(&'a [bool]),
+    /// None (a half of a transform no patch uses).
+    Nothing,
+}
+
+impl Keep<'_> {
+    /// Whether row `iy` is kept.
+    #[inline]
+    fn has(self, iy: usize) -> bool {
+        match self {
+            Keep::All => true,
+            Keep::Rows(r) => r[iy],
+            Keep::Nothing => false,
+        }
+    }
+
+    /// Storage for the kept rows of a grid of `nx x ny`.
+    fn rows(self, nx: usize, ny: usize) -> Rows {
+        match self {
+            Keep::All => Rows::new(nx, ny, None),
+            Keep::Rows(r) => Rows::new(nx, ny, Some(r)),
+            Keep::Nothing => Rows::new(nx, ny, Some(&vec![false; ny])),
+        }
+    }
 }
 
 /// `|freq|` of FFT index `i` of `n`: the quadrant index of a frequency.
@@ -511,13 +742,17 @@ impl FftWork {
     /// One realization of filtered complex white noise on an `nx x ny` periodic grid:
     /// `amp (n1 + i n2)` (standard normal `n1`, `n2`; `amp` from the `quadrant` table of
     /// `ny / 2 + 1` columns, see [`quadrant_index`]), inverse-FFT'd along y, then along x a few
-    /// rows at a time; each finished row `iy` (along x) is handed to `row` in order.
+    /// rows at a time; each finished row `iy` (along x) for which `need(iy)` holds is handed
+    /// to `row` in increasing `iy`. The noise of every cell is drawn whatever `need` says (the
+    /// random stream does not depend on it), and each row's values do not depend on which
+    /// other rows are transformed.
     fn field(
         &mut self,
         (nx, ny): (usize, usize),
         quadrant: &[f32],
         normal: &mut FastNormal,
-        mut row: impl FnMut(&[Complex<f32>]),
+        need: impl Fn(usize) -> bool,
+        mut row: impl FnMut(usize, &[Complex<f32>]),
     ) {
         /// Rows transformed along x per block.
         const BLOCK: usize = 8;
@@ -529,47 +764,68 @@ impl FftWork {
             let amp = &quadrant[quadrant_index(ix, nx) * qy..][..qy];
             normal.fill_scaled(col, |iy| amp[quadrant_index(iy, ny)]);
         }
+        if !(0..ny).any(&need) {
+            return;
+        }
         let fft_y = self.planner.plan_fft_inverse(ny);
         let fft_x = self.planner.plan_fft_inverse(nx);
-        let need = fft_y
+        let need_scratch = fft_y
             .get_inplace_scratch_len()
             .max(fft_x.get_inplace_scratch_len());
-        if self.scratch.len() < need {
-            self.scratch.resize(need, Complex::new(0.0, 0.0));
+        if self.scratch.len() < need_scratch {
+            self.scratch.resize(need_scratch, Complex::new(0.0, 0.0));
         }
-        let scratch = &mut self.scratch[..need];
+        let scratch = &mut self.scratch[..need_scratch];
         fft_y.process_with_scratch(a, scratch);
         self.b.resize(BLOCK * nx, Complex::new(0.0, 0.0));
-        for iy0 in (0..ny).step_by(BLOCK) {
-            let nb = BLOCK.min(ny - iy0);
+        let mut rows = (0..ny).filter(|&iy| need(iy));
+        let mut block = [0usize; BLOCK];
+        loop {
+            let mut nb = 0;
+            for (slot, iy) in block.iter_mut().zip(rows.by_ref()) {
+                *slot = iy;
+                nb += 1;
+            }
+            if nb == 0 {
+                break;
+            }
+            let block = &block[..nb];
             let b = &mut self.b[..nb * nx];
             for (ix, col) in a.chunks_exact(ny).enumerate() {
-                for (r, &c) in col[iy0..iy0 + nb].iter().enumerate() {
-                    b[r * nx + ix] = c;
+                for (r, &iy) in block.iter().enumerate() {
+                    b[r * nx + ix] = col[iy];
                 }
             }
             fft_x.process_with_scratch(b, scratch);
-            for r in b.chunks_exact(nx) {
-                row(r);
+            for (r, &iy) in b.chunks_exact(nx).zip(block) {
+                row(iy, r);
             }
         }
     }
 }
 
 /// Two independent real high-band fields (real and imaginary parts of one inverse FFT of
-/// filtered complex white noise), each in layout `iy * PATCH_NX + ix`.
+/// filtered complex white noise), rows along x, keeping the rows `re` and `im` say.
 fn high_band_field(
     work: &mut FftWork,
     amps: &[f32],
     ny: usize,
     normal: &mut FastNormal,
-) -> (Vec<f32>, Vec<f32>) {
-    let mut re = Vec::with_capacity(PATCH_NX * ny);
-    let mut im = Vec::with_capacity(PATCH_NX * ny);
-    work.field((PATCH_NX, ny), amps, normal, |r| {
-        re.extend(r.iter().map(|c| c.re));
-        im.extend(r.iter().map(|c| c.im));
-    });
+    keep_re: Keep,
+    keep_im: Keep,
+) -> (Rows, Rows) {
+    let mut re = keep_re.rows(PATCH_NX, ny);
+    let mut im = keep_im.rows(PATCH_NX, ny);
+    work.field(
+        (PATCH_NX, ny),
+        amps,
+        normal,
+        |iy| keep_re.has(iy) || keep_im.has(iy),
+        |iy, r| {
+            re.push(iy, r.iter().map(|c| c.re));
+            im.push(iy, r.iter().map(|c| c.im));
+        },
+    );
     (re, im)
 }
 
@@ -777,23 +1033,29 @@ fn low_band_powers(
     out
 }
 
-/// The low band (`Phi W`) on a periodic `nx x ny` grid of `step` (m), layout `iy * nx + ix`:
-/// the real part of the inverse FFT of complex white noise scaled by [`low_band_powers`].
+/// The low band (`Phi W`) on a periodic `nx x ny` grid of `step` (m), rows along x, keeping
+/// the rows `keep` says: the real part of the inverse FFT of complex white noise scaled by
+/// [`low_band_powers`].
 fn low_band_field(
     work: &mut FftWork,
     spectrum: &TroposphereSpectrum,
     ks: f64,
     (nx, ny, step): (usize, usize, f64),
     normal: &mut FastNormal,
-) -> Vec<f32> {
+    keep: Keep,
+) -> Rows {
     let amps: Vec<f32> = low_band_powers(spectrum, ks, (nx, ny, step))
         .iter()
         .map(|&p| p.sqrt() as f32)
         .collect();
-    let mut out = Vec::with_capacity(nx * ny);
-    work.field((nx, ny), &amps, normal, |r| {
-        out.extend(r.iter().map(|c| c.re))
-    });
+    let mut out = keep.rows(nx, ny);
+    work.field(
+        (nx, ny),
+        &amps,
+        normal,
+        |iy| keep.has(iy),
+        |iy, r| out.push(iy, r.iter().map(|c| c.re)),
+    );
     out
 }
 
@@ -906,6 +1168,44 @@ mod tests {
                 .sum()
         };
         sum(&t1, &t1) + sum(&t2, &t2) - 2.0 * sum(&t1, &t2)
+    }
+
+    /// The plan-only evaluation gives the full screen's values at the planned points bit for
+    /// bit: several segments, cross-fades, two clusters of patches (one with a width another
+    /// patch shares), lines of sight and offsets.
+    #[test]
+    fn zenith_paths_at_plan_match_the_full_screen() {
+        let p = TroposphereParams::paper_default(2.0);
+        let spectrum = TroposphereSpectrum::fit(p.c2(), p.inner_scale_m, p.outer_scale_m);
+        let mut plan = PiercePlan::new();
+        for i in 0..7200 {
+            let t = i as f64;
+            let a = 0.3 + 1e-4 * t;
+            plan.push_line_of_sight(t, a, 0.5 + 0.2 * (t / 3000.0).sin());
+            plan.push_line_of_sight(t, a + 0.03, 0.52 + 0.2 * (t / 3000.0).sin());
+            if i % 3 == 0 {
+                plan.push_offset(t, 40.0, 6000.0 + (t / 50.0).cos() * 300.0);
+            }
+        }
+        let full = TroposphereScreen::generate_with_spectrum(&p, &spectrum, &plan, 11).unwrap();
+        assert!(full.segments.len() > 3);
+        assert!(full.segments.iter().any(|s| s.patches.len() > 1));
+        let got = TroposphereScreen::zenith_paths_at_plan(&p, &spectrum, &plan, 11).unwrap();
+        assert_eq!(got.len(), plan.len());
+        for (i, (&(t, pt), &v)) in plan.points.iter().zip(&got).enumerate() {
+            let (e, n) = match pt {
+                Planned::AzZen {
+                    azimuth_rad,
+                    zenith_rad,
+                } => p.pierce_offset_m(azimuth_rad, zenith_rad),
+                Planned::Offset { east_m, north_m } => (east_m, north_m),
+            };
+            assert_eq!(
+                v.to_bits(),
+                full.zenith_path_m(t, e, n).to_bits(),
+                "point {i}"
+            );
+        }
     }
 
     /// Mean and variance of the fast normal variates, and the table against the exact quantile.
