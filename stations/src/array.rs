@@ -26,9 +26,9 @@
 //! Orbiting antennas have no atmosphere; their delay errors (the orbit-determination error)
 //! come with the error-model work.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -40,7 +40,7 @@ use recordings::{
 };
 
 use crate::eclipse::{eclipse_flags, sun_gcrs_from_frame};
-use crate::frames::{Direction, FrameError, limb_angle_rad, source_unit_vector};
+use crate::frames::{Direction, EarthFrame, FrameError, limb_angle_rad, source_unit_vector};
 use crate::geometric_errors::{
     CalibratorPositionError, GeometricError, GeometricErrorConfig, GeometricErrors, OdErrorModel,
     StationPositionError,
@@ -59,6 +59,62 @@ use crate::vlba::{StationError, vlba_antenna};
 
 /// Step of the shared Earth-orientation grid, s (interpolation error < 1e-5 m, frames.rs).
 const FRAME_STEP_S: f64 = 300.0;
+/// Seconds per block of the array's per-second frame table.
+const FRAME_BLOCK_S: u32 = 600;
+
+/// The true Earth frame and the a priori ITRS-to-GCRS matrix of one second.
+#[derive(Clone, Copy, Debug)]
+struct SecondFrames {
+    truth: EarthFrame,
+    apriori_itrs_to_gcrs: Matrix3<f64>,
+}
+
+/// The frames of every second of the observation, shared by the stations: each block is
+/// worked out once, by whichever station needs it first (the values are those of the
+/// Earth-orientation grids at that second, whoever computes them).
+struct FrameTable {
+    /// Per block of [`FRAME_BLOCK_S`] seconds; `None` if a second of it is outside the grids
+    /// (then each second is asked of the grids, which report the error).
+    blocks: Vec<OnceLock<Option<Box<[SecondFrames]>>>>,
+    duration_s: u32,
+}
+
+impl FrameTable {
+    fn new(duration_s: u32) -> Self {
+        Self {
+            blocks: (0..duration_s.div_ceil(FRAME_BLOCK_S))
+                .map(|_| OnceLock::new())
+                .collect(),
+            duration_s,
+        }
+    }
+
+    /// The frames of second `t`.
+    fn second(&self, geometric: &GeometricErrors, t: u32) -> Result<SecondFrames, FrameError> {
+        let at = |t: u32| -> Result<SecondFrames, FrameError> {
+            let ts = f64::from(t);
+            Ok(SecondFrames {
+                truth: geometric.true_frames().frame(ts)?,
+                apriori_itrs_to_gcrs: geometric.apriori_frames().frame(ts)?.itrs_to_gcrs,
+            })
+        };
+        let b = t / FRAME_BLOCK_S;
+        let Some(cell) = self.blocks.get(b as usize) else {
+            return at(t);
+        };
+        let block = cell.get_or_init(|| {
+            let end = ((b + 1) * FRAME_BLOCK_S).min(self.duration_s);
+            (b * FRAME_BLOCK_S..end)
+                .map(at)
+                .collect::<Result<_, _>>()
+                .ok()
+        });
+        match block {
+            Some(block) => Ok(block[(t - b * FRAME_BLOCK_S) as usize]),
+            None => at(t),
+        }
+    }
+}
 
 /// A ground antenna of the array.
 #[derive(Clone, Debug, PartialEq)]
@@ -233,6 +289,8 @@ pub struct ArrayPlan {
     spectrum: Option<TroposphereSpectrum>,
     /// The unit-amplitude TEC-screen spectrum, fitted once for every station.
     iono_spectrum: Option<TroposphereSpectrum>,
+    /// The Earth frames of every second, shared by the stations.
+    frames: FrameTable,
 }
 
 /// Geometry of one line of sight for one second.
@@ -367,6 +425,7 @@ impl ArrayPlan {
             )
         });
         Ok(ArrayPlan {
+            frames: FrameTable::new(cfg.duration_s),
             cfg: cfg.clone(),
             epoch,
             geometric,
@@ -493,16 +552,21 @@ impl ArrayPlan {
             let mut plan = PiercePlan::new();
             for t in 0..cfg.duration_s {
                 let ts = f64::from(t);
-                let frame = self.geometric.true_frames().frame(ts)?;
+                let frames = self.frames.second(&self.geometric, t)?;
+                let frame = frames.truth;
                 let p = frame.to_gcrs(&site.itrf_m);
                 positions.push([p.x, p.y, p.z]);
                 let mut pair = [Sight::default(); MAX_SOURCES];
                 let mut geo = [GeometricDelay::default(); MAX_SOURCES];
                 for (k, u) in units.iter().enumerate() {
-                    let d = self
-                        .geometric
-                        .ground_delay_s(ts, &site, &offset, &p, u, &apriori[k])
-                        .map_err(geo_err)?;
+                    let d = GeometricErrors::ground_delay_itrf_with(
+                        &frames.apriori_itrs_to_gcrs,
+                        &site.itrf_m,
+                        &offset.itrf(),
+                        &p,
+                        u,
+                        &apriori[k],
+                    );
                     geo[k] = GeometricDelay {
                         station_position_s: d.station_position_s,
                         earth_orientation_s: d.eop_s,
@@ -646,7 +710,8 @@ impl ArrayPlan {
                 })?;
                 let r: Vector3<f64> = sv.position_m;
                 positions.push([r.x, r.y, r.z]);
-                let frame = self.geometric.true_frames().frame(ts)?;
+                let frames = self.frames.second(&self.geometric, t)?;
+                let frame = frames.truth;
                 let shadow = if spec.eclipse {
                     eclipse_flags(&r, &sun_gcrs_from_frame(&frame))
                 } else {
@@ -664,7 +729,12 @@ impl ArrayPlan {
                 };
                 for (k, u) in units.iter().enumerate() {
                     let d = errors
-                        .space_delay_s(ts, &osculating, &r, u, &apriori[k])
+                        .space_delay_with(ts, &osculating, &r, u, &apriori[k], || {
+                            Ok(GeometricErrors::eop_rotation_error_from(
+                                &frames.truth.itrs_to_gcrs,
+                                &frames.apriori_itrs_to_gcrs,
+                            ))
+                        })
                         .map_err(geo_err)?;
                     geo[k] = GeometricDelay {
                         station_position_s: 0.0,

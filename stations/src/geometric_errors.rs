@@ -508,14 +508,34 @@ impl GeometricErrors {
         s_apriori: &Vector3<f64>,
     ) -> Result<GroundDelays, GeometricError> {
         let m_apriori = self.apriori_frames.frame(t_s)?.itrs_to_gcrs;
+        Ok(Self::ground_delay_itrf_with(
+            &m_apriori,
+            itrf_true_m,
+            offset_itrf_m,
+            r_true_gcrs_m,
+            s_true,
+            s_apriori,
+        ))
+    }
+
+    /// [`Self::ground_delay_itrf_s`] with the a priori ITRS-to-GCRS matrix of that second given
+    /// (the array works it out once per second for all its stations and sources).
+    pub(crate) fn ground_delay_itrf_with(
+        m_apriori: &Matrix3<f64>,
+        itrf_true_m: &Vector3<f64>,
+        offset_itrf_m: &Vector3<f64>,
+        r_true_gcrs_m: &Vector3<f64>,
+        s_true: &Vector3<f64>,
+        s_apriori: &Vector3<f64>,
+    ) -> GroundDelays {
         let r_apriori = m_apriori * (itrf_true_m + offset_itrf_m);
         let baseline_s = ground_position_delay_s(&(r_apriori - r_true_gcrs_m), s_true);
         let station_position_s = ground_position_delay_s(&(m_apriori * offset_itrf_m), s_true);
-        Ok(GroundDelays {
+        GroundDelays {
             station_position_s,
             eop_s: baseline_s - station_position_s,
             source_direction_s: source_direction_delay_s(&r_apriori, s_true, s_apriori),
-        })
+        }
     }
 
     /// [`Self::ground_delay_itrf_s`] for a ground station and its drawn position error.
@@ -549,7 +569,15 @@ impl GeometricErrors {
     pub fn eop_rotation_error(&self, t_s: f64) -> Result<Matrix3<f64>, GeometricError> {
         let m = self.true_frames.frame(t_s)?.itrs_to_gcrs;
         let m_apriori = self.apriori_frames.frame(t_s)?.itrs_to_gcrs;
-        Ok(m_apriori * m.transpose() - Matrix3::identity())
+        Ok(Self::eop_rotation_error_from(&m, &m_apriori))
+    }
+
+    /// [`Self::eop_rotation_error`] from the true and a priori ITRS-to-GCRS matrices.
+    pub(crate) fn eop_rotation_error_from(
+        m: &Matrix3<f64>,
+        m_apriori: &Matrix3<f64>,
+    ) -> Matrix3<f64> {
+        m_apriori * m.transpose() - Matrix3::identity()
     }
 
     /// Delay errors of an orbiting antenna truly at `r_true_gcrs_m` on `orbit` (for a
@@ -567,13 +595,29 @@ impl GeometricErrors {
         s_true: &Vector3<f64>,
         s_apriori: &Vector3<f64>,
     ) -> Result<SpaceDelays, GeometricError> {
+        self.space_delay_with(t_s, orbit, r_true_gcrs_m, s_true, s_apriori, || {
+            self.eop_rotation_error(t_s)
+        })
+    }
+
+    /// [`Self::space_delay_s`] with [`Self::eop_rotation_error`] at `t_s` from
+    /// `eop_rotation` (called only when the terrestrial a priori orbit has EOP errors).
+    pub(crate) fn space_delay_with(
+        &self,
+        t_s: f64,
+        orbit: &KeplerOrbit,
+        r_true_gcrs_m: &Vector3<f64>,
+        s_true: &Vector3<f64>,
+        s_apriori: &Vector3<f64>,
+        eop_rotation: impl FnOnce() -> Result<Matrix3<f64>, GeometricError>,
+    ) -> Result<SpaceDelays, GeometricError> {
         let d = self.od.displacement_gcrs_m(orbit, t_s)?;
         let determined = r_true_gcrs_m + d;
         // Without EOP errors the two grids are the same and the shift is zero, exactly (not
         // the round-off of M' M^T - I).
         let eop_shift = match self.orbit_frame {
             OrbitFrame::Terrestrial if self.eop != EopOffsets::default() => {
-                self.eop_rotation_error(t_s)? * determined
+                eop_rotation()? * determined
             }
             _ => Vector3::zeros(),
         };

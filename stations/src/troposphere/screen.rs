@@ -1,6 +1,5 @@
 //! Generation and evaluation of one station's frozen-flow screen (eqs 3-2..3-5, section 4.1.1).
 
-use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use num_complex::Complex;
@@ -369,7 +368,8 @@ impl TroposphereScreen {
             let (x, y) = screen.screen_xy(t_s, e, n);
             pts.push((x, y, index));
         }
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The layout depends only on the set of points, not on the order of equal x.
+        pts.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         screen.x_min = pts[0].0;
         screen.x_max = pts[pts.len() - 1].0;
         screen.x0 = screen.x_min - fade_m;
@@ -488,23 +488,22 @@ impl TroposphereScreen {
         let order: Vec<(usize, usize)> = (0..self.segments.len())
             .flat_map(|k| (0..self.segments[k].patches.len()).map(move |i| (k, i)))
             .collect();
-        let mut amp_tables: HashMap<usize, Vec<f32>> = HashMap::new();
         let mut spare: Option<(usize, Rows)> = None;
         for (g, &(k, i)) in order.iter().enumerate() {
             let ny = self.segments[k].patches[i].ny;
             let rows = match spare.take() {
                 Some((sny, d)) if sny == ny => d,
                 _ => {
-                    let amps = amp_tables
-                        .entry(ny)
-                        .or_insert_with(|| high_band_amplitudes(&self.params, spectrum, ks, ny));
+                    let amps = spectrum.table((self.dx.to_bits(), ny), || {
+                        high_band_amplitudes(&self.params, spectrum, ks, ny)
+                    });
                     // The imaginary part serves the next patch if it has the same width.
                     let next = order
                         .get(g + 1)
                         .filter(|&&(k1, i1)| self.segments[k1].patches[i1].ny == ny)
                         .map_or(Keep::Nothing, |_| patches[g + 1]);
                     let (re, im) =
-                        high_band_field(&mut work, amps, ny, &mut normal, patches[g], next);
+                        high_band_field(&mut work, &amps, ny, &mut normal, patches[g], next);
                     spare = Some((ny, im));
                     re
                 }
@@ -1063,6 +1062,7 @@ fn low_band_field(
 mod tests {
     use super::*;
     use num_complex::Complex64;
+    use std::collections::HashMap;
 
     /// Transfer of Catmull-Rom interpolation (nodes -1..2) for a mode of phase step `theta`.
     fn cubic_response(theta: f64, f: f64) -> Complex64 {

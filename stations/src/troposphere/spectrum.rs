@@ -13,7 +13,9 @@
 //! `r` from `L1/1000` to `50 L2`. The residual is largest at the corners (a few per cent at L1,
 //! about 10 % just below L2 where eq 3-3 turns flat with a kink); see [`TroposphereSpectrum::fit`].
 
+use std::collections::HashMap;
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex, PoisonError};
 
 /// Nodes per decade of the fitted table.
 const NODES_PER_DECADE: f64 = 10.0;
@@ -70,6 +72,9 @@ pub fn paper_d_unit(rho_m: f64, l1: f64, l2: f64) -> f64 {
     }
 }
 
+/// Tables derived from a spectrum, by key (see [`TroposphereSpectrum::table`]).
+type Tables = HashMap<(u64, usize), Arc<[f32]>>;
+
 /// Tabulated 2-D power spectrum `Phi(k)` of the zenith excess path (eq 3-2..3-4 inverted).
 #[derive(Debug, Clone)]
 pub struct TroposphereSpectrum {
@@ -85,6 +90,9 @@ pub struct TroposphereSpectrum {
     c2: f64,
     inner_scale_m: f64,
     outer_scale_m: f64,
+    /// Tables derived from this spectrum by the screens drawn with it (the high-band patch
+    /// amplitudes, by grid spacing bits and patch width), shared by every screen and clone.
+    tables: Arc<Mutex<Tables>>,
 }
 
 impl TroposphereSpectrum {
@@ -170,6 +178,7 @@ impl TroposphereSpectrum {
             c2: 1.0,
             inner_scale_m: l1,
             outer_scale_m: l2,
+            tables: Arc::default(),
         }
         .scaled(c2)
     }
@@ -177,6 +186,18 @@ impl TroposphereSpectrum {
     fn scaled(mut self, c2: f64) -> Self {
         self.c2 = c2;
         self
+    }
+
+    /// The table `key` derived from this spectrum, made by `make` the first time any screen
+    /// asks (a pure function of the spectrum and the key, so which screen made it does not
+    /// matter).
+    pub(crate) fn table(&self, key: (u64, usize), make: impl FnOnce() -> Vec<f32>) -> Arc<[f32]> {
+        let lock = || self.tables.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(t) = lock().get(&key) {
+            return Arc::clone(t);
+        }
+        let made: Arc<[f32]> = make().into();
+        Arc::clone(lock().entry(key).or_insert(made))
     }
 
     /// Structure coefficient C^2 this spectrum was fitted for (eq 3-5).
