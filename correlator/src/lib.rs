@@ -174,7 +174,37 @@ pub struct Correlator {
     next_seq_in: Vec<u64>,
     last_t: Vec<Option<u32>>,
     noise: Vec<BaselineNoise>,
+    /// Per source: the (u, v, w) projection, its trigonometry worked out once.
+    uvw: Vec<UvwBasis>,
     seq: u64,
+}
+
+/// `sin` and `cos` of a source's right ascension and declination, for
+/// [`recordings::geometry::uvw`] without the trigonometry per fringe.
+#[derive(Clone, Copy, Debug)]
+struct UvwBasis {
+    sa: f64,
+    ca: f64,
+    sd: f64,
+    cd: f64,
+}
+
+impl UvwBasis {
+    fn new(ra_rad: f64, dec_rad: f64) -> Self {
+        let (sa, ca) = ra_rad.sin_cos();
+        let (sd, cd) = dec_rad.sin_cos();
+        Self { sa, ca, sd, cd }
+    }
+
+    /// `recordings::geometry::uvw(b, ra, dec)`, bit for bit (the same operations in the same
+    /// order).
+    fn uvw(&self, b: [f64; 3]) -> [f64; 3] {
+        let Self { sa, ca, sd, cd } = *self;
+        let u = -sa * b[0] + ca * b[1];
+        let v = -sd * ca * b[0] - sd * sa * b[1] + cd * b[2];
+        let w = cd * ca * b[0] + cd * sa * b[1] + sd * b[2];
+        [u, v, w]
+    }
 }
 
 impl Correlator {
@@ -239,6 +269,11 @@ impl Correlator {
             }
         }
         Ok(Correlator {
+            uvw: cfg
+                .sources
+                .iter()
+                .map(|s| UvwBasis::new(s.ra_rad, s.dec_rad))
+                .collect(),
             next_seq_in: vec![0; cfg.n_stations],
             last_t: vec![None; cfg.n_stations],
             cfg,
@@ -327,7 +362,8 @@ impl Correlator {
                 if !(si.data_flags() | sj.data_flags()).is_good() {
                     continue;
                 }
-                let mut f = fringe(&self.cfg, t, role, si, sj, noise);
+                let uvw = &self.uvw[role.index()];
+                let mut f = fringe(&self.cfg, uvw, t, role, si, sj, noise);
                 f.seq = self.seq;
                 self.seq += 1;
                 out.push(f);
@@ -349,6 +385,7 @@ pub fn error_phase_rad(tau_s: f64, tec: f64, nu_hz: f64) -> f64 {
 /// One fringe of baseline (si, sj) on `role` at second `t` (eqs 4-2, 4-3 plus noise).
 fn fringe(
     cfg: &CorrelatorConfig,
+    basis: &UvwBasis,
     t: u32,
     role: SourceRole,
     si: &StationSample,
@@ -364,7 +401,7 @@ fn fringe(
         sj.position_gcrs_m[1] - si.position_gcrs_m[1],
         sj.position_gcrs_m[2] - si.position_gcrs_m[2],
     ];
-    let uvw_m = recordings::geometry::uvw(bvec, src.ra_rad, src.dec_rad);
+    let uvw_m = basis.uvw(bvec);
     let to_lambda = reference_frequency_hz / SPEED_OF_LIGHT_M_S;
     let model = src
         .model
@@ -393,5 +430,26 @@ fn fringe(
         delay_error_s: tau,
         tec_error: tec,
         vis,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The precomputed projection is `recordings::geometry::uvw` bit for bit.
+    #[test]
+    fn uvw_basis_matches_recordings_uvw() {
+        for k in 0..200 {
+            let x = f64::from(k);
+            let (ra, dec) = (
+                (x * 0.731).rem_euclid(std::f64::consts::TAU),
+                (x * 0.377).sin() * 1.5,
+            );
+            let b = [(x * 1.3).sin() * 8e6, (x * 0.7).cos() * 1e7, x * 3e5 - 2e7];
+            let want = recordings::geometry::uvw(b, ra, dec);
+            let got = UvwBasis::new(ra, dec).uvw(b);
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+        }
     }
 }

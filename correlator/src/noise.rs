@@ -30,8 +30,12 @@ impl BaselineNoise {
 
     /// Fill `out` with independent N(0, sigma^2) real and imaginary parts for second `t_s`.
     pub fn fill(&mut self, t_s: u32, sigma: f64, out: &mut [recordings::Complex]) {
-        self.rng
-            .set_word_pos(u128::from(t_s) * self.words_per_second);
+        // Seeking refills the generator's buffer; a baseline seen in consecutive seconds is
+        // already there (the stream is the same either way).
+        let pos = u128::from(t_s) * self.words_per_second;
+        if self.rng.get_word_pos() != pos {
+            self.rng.set_word_pos(pos);
+        }
         for z in out.iter_mut() {
             let (a, b) = box_muller(self.rng.next_u64(), self.rng.next_u64());
             *z += recordings::Complex::new(sigma * a, sigma * b);
