@@ -7,10 +7,12 @@
 //! - every station's per-second tables (`stations::array::Station`: GCRS position, the
 //!   azimuth/elevation and the four geometric delay errors toward each source, the
 //!   constraint flags of an orbiting antenna), `observation.duration` x stations;
-//! - the frozen-flow screens of every ground antenna (`stations::troposphere`), one for the
-//!   troposphere and one for the ionospheric TEC: high-band patches of f32 cells along the
-//!   wind (wind speed x duration / grid spacing) and across it (the periodicity margin plus
-//!   the drift of the pierce points within one patch), and the coarse low-band grid;
+//! - the atmosphere toward each source, per ground station and second, evaluated from the
+//!   frozen-flow screens (`stations::troposphere`, one for the troposphere and one for the
+//!   ionospheric TEC) while they are drawn; the screens themselves live only while they are
+//!   made, a planning worker each: the coarse low-band grid with its FFT plane, and two
+//!   segments of the high-band rows the pierce points read (the periodicity margin plus
+//!   their drift within one patch);
 //! - the phase-referenced target fringes the imager keeps until the uniform weights are
 //!   known (`imager::Imager`: 48 bytes per fringe and channel), the fringes in flight between
 //!   the stages (bounded channels, the calibrator's open scans), and with `--export` every
@@ -40,6 +42,11 @@ const BASE_BYTES: f64 = 128.0 * MIB;
 /// toward three sources (48), four geometric delay errors toward each (96), constraint
 /// flags (12), and the slack of moving them into shared storage.
 const STATION_SECOND_BYTES: f64 = 200.0;
+
+/// One ground station-second of the atmosphere toward one source, evaluated from the
+/// screens while they are drawn and kept for the run: the tropospheric delay, the dynamic
+/// and static TEC and the airmass excess (f64 each).
+const ATMOSPHERE_SOURCE_SECOND_BYTES: f64 = 32.0;
 
 /// One line of sight of the pierce-point plans (time and direction, twice: troposphere
 /// and ionosphere), per planning worker.
@@ -156,7 +163,9 @@ pub fn estimate(s: &Settings, work: Work) -> Estimate {
 
     let mut shared = vec![Part {
         what: "the stations' per-second tables",
-        bytes: stations * t * STATION_SECOND_BYTES + workers * t * sources * PLANNED_SIGHT_BYTES,
+        bytes: stations * t * STATION_SECOND_BYTES
+            + ground * t * sources * ATMOSPHERE_SOURCE_SECOND_BYTES
+            + workers * t * sources * PLANNED_SIGHT_BYTES,
         keys: &["observation.duration", "ground.stations", "[[space]]"],
     }];
     let pierce_zenith = std::f64::consts::FRAC_PI_2 - s.elevation_limit_rad;
@@ -259,27 +268,30 @@ pub fn estimate(s: &Settings, work: Work) -> Estimate {
     Estimate { parts }
 }
 
-/// The memory of one ground antenna's screen, bytes.
+/// The memory of one ground antenna's screen (troposphere or TEC) while it is drawn: the
+/// screen is evaluated at the planned lines of sight as it is made and then dropped
+/// (`TroposphereScreen::zenith_paths_at_plan`, `IonosphereScreen::tec_at_plan`), so what
+/// it costs is the low-band grid with its FFT plane and two segments of the high-band rows
+/// the plan reads, for each planning worker at once; what stays is in the stations'
+/// per-second tables.
 struct ScreenBytes {
-    /// Kept for the run: the high-band patches and the low-band grid.
-    kept: f64,
-    /// While it is made: the FFT planes of the low band.
+    /// While it is made, bytes.
     making: f64,
 }
 
 impl ScreenBytes {
     /// The screens of `ground` antennas, made `workers` at a time.
     fn total(&self, ground: f64, workers: f64) -> f64 {
-        ground * self.kept + workers.min(ground) * self.making
+        workers.min(ground) * self.making
     }
 }
 
-/// One ground antenna's screen (troposphere or TEC): the high-band patches along the
+/// One ground antenna's screen (troposphere or TEC) while it is made: two high-band
+/// segments (patches of [`PATCH_CELLS`] along the wind) of the rows across the wind the
+/// pierce points read (the periodicity margin plus their drift, at up to `radius_m` from
+/// the antenna, during one patch, times `width_fraction`), and the low-band grid over the
 /// planned region (the wind's travel over the observation plus the pierce points' reach
-/// each side) by their width across the wind (the periodicity margin plus the drift of the
-/// pierce points, at up to `radius_m` from the antenna, during one patch, times
-/// `width_fraction`), and the low-band grid over the region with its margin of
-/// `outer_scale_m`.
+/// each side, with a margin of `outer_scale_m`) with its complex FFT plane.
 fn screen_bytes(
     t: f64,
     speed_m_s: f64,
@@ -292,14 +304,13 @@ fn screen_bytes(
     let patch_s = PATCH_CELLS * dx_m / speed_m_s;
     let drift_m = 2.0 * radius_m * (EARTH_ROTATION_RAD_S * patch_s).min(1.0);
     let width_m = MARGIN_CELLS * dx_m + width_fraction * drift_m;
-    let high = (along_m / dx_m) * (width_m / dx_m).max(16.0) * SCREEN_CELL_BYTES;
+    let segments = 2.0 * PATCH_CELLS * (width_m / dx_m).max(16.0) * SCREEN_CELL_BYTES;
     let low_step = LOW_BAND_CELLS * dx_m;
     let margin = LOW_MARGIN_SCALES * outer_scale_m;
     let low_cells = ((along_m + margin) / low_step).max(16.0)
         * ((2.0 * radius_m + margin) / low_step).max(16.0);
     ScreenBytes {
-        kept: high + low_cells * SCREEN_CELL_BYTES,
-        making: low_cells * FFT_CELL_BYTES,
+        making: segments + low_cells * (SCREEN_CELL_BYTES + FFT_CELL_BYTES),
     }
 }
 
