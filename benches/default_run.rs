@@ -30,7 +30,7 @@ fn main() {
     );
     for k in 0..runs {
         let t = Instant::now();
-        let r = match aris::pipeline::run(&settings, &text, false) {
+        let r = match aris::threads::run(&settings, &text, false) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("run failed: {e:#}");

@@ -217,9 +217,9 @@ pub fn compare_simulation(
         for seed in 1..=seeds {
             let mut st = isolate(s, term);
             st.seed = seed;
-            let planned = crate::pipeline::plan_array(&st)?;
+            let planned = pipeline::plan_array(&st, &crate::interrupt::stop)?;
             let stations = &planned.stations;
-            let shift = crate::astrometry::target_image_shift_rad(
+            let shift = pipeline::astrometry::target_image_shift_rad(
                 (st.target.ra_rad, st.target.dec_rad),
                 (st.calibrator.ra_rad, st.calibrator.dec_rad),
                 stations::geometric_errors::CalibratorPositionError {
@@ -232,10 +232,8 @@ pub fn compare_simulation(
                 .iter()
                 .map(|x| x.info().kind == StationKind::Space)
                 .collect();
-            let mut corr = correlator::Correlator::new(crate::pipeline::correlator_config(
-                &st,
-                stations.len(),
-            ))?;
+            let mut corr =
+                correlator::Correlator::new(pipeline::correlator_config(&st, stations.len()))?;
             let mut cal = calibrator::Calibrator::new(st.schedule);
             let mut handle = |c: recordings::CalibratedFringe| {
                 let [i, j] = c.baseline.map(usize::from);

@@ -15,7 +15,7 @@ use exchange::{Antenna, Dataset, OrbitParameters, Setup, Source};
 use recordings::StationKind;
 
 use crate::config::Settings;
-use crate::pipeline::RunResult;
+use pipeline::RunResult;
 
 /// The visibility formats `--export` knows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -111,6 +111,12 @@ pub fn check() -> Result<(), Interrupted> {
     }
 }
 
+/// [`check`] as the `pipeline` crate's stop check ([`pipeline::Stop`]): planning ends with
+/// [`Interrupted`] once a signal has been received.
+pub fn stop() -> anyhow::Result<()> {
+    Ok(check()?)
+}
+
 /// End this process as `signal` would have, had it not been caught (for a stage process
 /// that has released its resources: its parent sees the signal, as before).
 pub fn die_of(signal: Signal) -> ! {

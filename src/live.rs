@@ -49,7 +49,7 @@ use recordings::{RunHeader, StaticDraw, StationInfo, StationSample};
 use crate::config::{self, Settings};
 use crate::interrupt::{self, Signal};
 use crate::record::RecordingSession;
-use crate::stages::{CalibratorStage, CorrelatorStage, Emitted, Stream, Taps};
+use pipeline::{CalibratorStage, CorrelatorStage, Emitted, Stream, Taps};
 
 /// File name of the recording inside a results folder.
 pub const RECORDING: &str = "run.mcap";
@@ -618,7 +618,7 @@ fn stage(args: &StageArgs) -> Result<()> {
             let index = args
                 .index
                 .ok_or_else(|| anyhow!("a station stage needs --index"))?;
-            let plan = stations::array::ArrayPlan::new(&crate::pipeline::array_config(&s))?;
+            let plan = stations::array::ArrayPlan::new(&pipeline::array_config(&s))?;
             let station = plan.station(usize::from(index))?;
             let out = ipc.publisher(Stream::Station(index), 1024)?;
             say(&format!(
@@ -758,7 +758,7 @@ fn stage(args: &StageArgs) -> Result<()> {
             let mut session = RecordingSession::create(
                 &args.dir.join(RECORDING),
                 &header,
-                crate::pipeline::epoch_unix_ns(&s)?,
+                pipeline::epoch_unix_ns(&s)?,
             )?;
             let outcome = drain(&mut inputs, |stream, f| {
                 fault.at(f.t_s);
@@ -1087,7 +1087,7 @@ pub fn run_live(
         Ok(())
     })();
     drop(tx);
-    let bar = crate::pipeline::progress_bar(s.duration_s, progress);
+    let bar = crate::threads::progress_bar(s.duration_s, progress);
     let outcome = spawned
         .and_then(|()| orchestrate(s, config_toml, &dir, &mut procs, &rx, &bar))
         .and_then(|()| {
@@ -1286,7 +1286,7 @@ fn orchestrate(
                                 draws.extend(r.draws);
                                 shared = r.shared;
                             }
-                            let header = crate::pipeline::run_header(
+                            let header = pipeline::run_header(
                                 s,
                                 config_toml,
                                 infos,

@@ -10,9 +10,7 @@ use clap::{Parser, Subcommand};
 
 use aris::config::quantity::{Dimension, parse as parse_quantity};
 use aris::config::{self, ConfigErrors, Sources};
-use aris::{
-    budget_cmd, calibrators_cmd, export, live, output, pipeline, replay, report, screen_cmd,
-};
+use aris::{budget_cmd, calibrators_cmd, export, live, output, replay, report, screen_cmd};
 
 /// An allocation the system refuses ends the run with a message and without its unfinished
 /// results folder, instead of an abort (`aris::memory::Guarded`).
@@ -856,7 +854,8 @@ fn run_in_process(
 ) -> anyhow::Result<String> {
     use anyhow::Context;
     let staging = output::Staging::begin(out)?;
-    let planned = pipeline::plan(settings, text).context("the simulation failed")?;
+    let planned =
+        pipeline::plan(settings, text, &aris::interrupt::stop).context("the simulation failed")?;
     let mut timing = std::collections::BTreeMap::new();
     timing.insert("plan_stations_s", planned.plan_s);
     let recorder = if record {
@@ -868,11 +867,13 @@ fn run_in_process(
     } else {
         None
     };
-    let result = pipeline::stream(
+    let result = aris::threads::stream(
         settings,
         planned.header,
-        pipeline::Feed::Simulate(planned.stations),
-        recorder.as_ref().and_then(|r| r.sink()),
+        aris::threads::Feed::Simulate(planned.stations),
+        recorder
+            .as_ref()
+            .map(|r| r.output() as &(dyn pipeline::Output + Sync)),
         progress,
         timing,
         export.fitsidi || export.uvfits,

@@ -56,7 +56,7 @@ const EXPORT_BYTES: f64 = 56.0;
 /// One fringe in flight: its header fields beside the channels.
 const FRINGE_OVERHEAD_BYTES: f64 = 200.0;
 
-/// Batches each bounded channel between the stages holds (`pipeline::stream`), two channels
+/// Batches each bounded channel between the stages holds (`threads::stream`), two channels
 /// of fringes.
 const FRINGE_BATCHES_IN_FLIGHT: f64 = 512.0;
 

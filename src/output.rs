@@ -29,8 +29,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 use crate::config::Settings;
-use crate::pipeline::RunResult;
 use crate::{plots, report};
+use pipeline::RunResult;
 
 /// The file that marks a folder as an aris results folder, written last. Its first line is
 /// [`MARKER_TITLE`]; each further line `file PATH` names a file aris wrote (relative path).

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
 use crate::config::Settings;
-use crate::pipeline::{RunResult, SeriesPoint};
+use pipeline::{RunResult, SeriesPoint};
 
 /// Length of the fringe-phase plot's time window, hours.
 const PLOT_WINDOW_H: f64 = 2.0;

@@ -7,13 +7,15 @@ use std::path::Path;
 use std::thread::JoinHandle;
 
 use anyhow::{Result, anyhow, bail};
-use crossbeam_channel::{Sender, bounded};
+use crossbeam_channel::bounded;
 
 use recordings::recording::{RecordingWriter, Topic};
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch};
 use recordings::{RunHeader, StationSample};
 
-use crate::stages::{Emitted, Sink, Stream};
+use pipeline::{Emitted, Stream};
+
+use crate::threads::ChannelOutput;
 
 /// An open recording: one channel per stream of the run.
 pub struct RecordingSession {
@@ -77,7 +79,7 @@ impl RecordingSession {
 
 /// A recorder on its own thread, fed through a bounded channel (back-pressure, no loss).
 pub struct RecorderThread {
-    tx: Sender<Emitted>,
+    output: ChannelOutput,
     handle: JoinHandle<Result<RecordingSession>>,
 }
 
@@ -102,18 +104,21 @@ impl RecorderThread {
                 None => Ok(session),
             }
         });
-        Ok(RecorderThread { tx, handle })
+        Ok(RecorderThread {
+            output: ChannelOutput(tx),
+            handle,
+        })
     }
 
-    /// The sink to hand to [`crate::pipeline::stream`].
-    pub fn sink(&self) -> Sink {
-        Some(self.tx.clone())
+    /// The output to hand to [`crate::threads::stream`].
+    pub fn output(&self) -> &ChannelOutput {
+        &self.output
     }
 
     /// Wait for the recorder to write everything and close the file, marking it complete
     /// only if `run_succeeded`; the message counts per topic.
     pub fn finish(self, run_succeeded: bool) -> Result<BTreeMap<String, u64>> {
-        drop(self.tx);
+        drop(self.output);
         let session = self
             .handle
             .join()

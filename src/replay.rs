@@ -13,9 +13,9 @@ use recordings::recording::{ScanReport, read_file, scan};
 use recordings::wire::{CalibratedBatch, FringeBatch, decode};
 use recordings::{RunHeader, StationSample};
 
-use crate::config::Settings;
-use crate::pipeline::{Feed, Recorded, RunResult};
-use crate::stages::{Emitted, Stream};
+use pipeline::{Emitted, Output, RunResult, Settings, Stream};
+
+use crate::threads::{ChannelOutput, Feed, Recorded};
 
 /// The first stage a replay re-runs: everything after it runs again on its recorded input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
@@ -270,16 +270,17 @@ fn replay_keeping(
         }
         (compared, first, expected)
     });
-    let sink = verify.then_some(tx);
-    let result = crate::pipeline::stream(
+    let output = verify.then_some(ChannelOutput(tx));
+    let result = crate::threads::stream(
         &settings,
         header.clone(),
         Feed::Replay(recorded),
-        sink,
+        output.as_ref().map(|o| o as &(dyn Output + Sync)),
         progress,
         BTreeMap::new(),
         keep_visibilities,
     )?;
+    drop(output);
     let (compared, first, expected) = checker
         .join()
         .map_err(|_| anyhow!("the verifier thread panicked"))?;

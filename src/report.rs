@@ -5,7 +5,7 @@ use serde::Serialize;
 use recordings::{ScheduleTime, StationKind, SwitchingSchedule};
 
 use crate::config::Settings;
-use crate::pipeline::RunResult;
+use pipeline::RunResult;
 
 /// Radians to microarcseconds.
 const UAS: f64 = 180.0 / std::f64::consts::PI * 3600.0 * 1e6;
@@ -41,7 +41,7 @@ pub struct StationSummary {
     pub usable_fraction: f64,
     /// The counts.
     #[serde(flatten)]
-    pub usage: crate::pipeline::StationUsage,
+    pub usage: pipeline::StationUsage,
 }
 
 /// The image figures.
@@ -179,7 +179,7 @@ pub fn summary<'a>(s: &Settings, r: &'a RunResult) -> Summary<'a> {
     // target says so with zero fringes).
     let n = names.len() as u16;
     let pairs = (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j]));
-    let empty = crate::pipeline::BaselinePhases::default();
+    let empty = pipeline::BaselinePhases::default();
     let baselines = pairs
         .map(|b| (b, r.phases.get(&b).unwrap_or(&empty)))
         .map(|(b, p)| {

@@ -100,7 +100,7 @@ pub fn series(s: &Settings, station: &str, component: Component) -> Result<Scree
         }
         _ => {}
     }
-    let stations = crate::pipeline::plan_stations(s)?;
+    let stations = pipeline::plan_stations(s, &crate::interrupt::stop)?;
     let st = &stations[index];
     // The longest run of consecutive seconds above the elevation limit.
     let mut best: Vec<(u32, f64)> = Vec::new();

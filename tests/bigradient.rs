@@ -14,8 +14,9 @@
 //!    lose.
 
 use aris::config::{Settings, load_text};
-use aris::pipeline::{RunResult, run};
 use aris::report::summary;
+use aris::threads::run;
+use pipeline::RunResult;
 
 /// The configuration from `toml` over the built-in default.
 fn settings(toml: &str) -> (Settings, String) {

@@ -4,11 +4,11 @@
 
 use aris::config::{Sources, load};
 
-fn run(seed: u64) -> aris::pipeline::RunResult {
+fn run(seed: u64) -> pipeline::RunResult {
     let (mut s, text) = load(&Sources::default()).expect("the default configuration is valid");
     s.duration_s = 3 * 3600;
     s.seed = seed;
-    aris::pipeline::run(&s, &text, false).expect("the pipeline runs")
+    aris::threads::run(&s, &text, false).expect("the pipeline runs")
 }
 
 #[test]

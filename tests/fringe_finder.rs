@@ -5,7 +5,8 @@
 use std::collections::BTreeMap;
 
 use aris::config::{Settings, Sources, load};
-use aris::pipeline::{self, Feed, RunResult};
+use aris::threads::{self, Feed};
+use pipeline::RunResult;
 use recordings::{FringeFinderBlocks, LargeAngleSlew, SwitchingSchedule};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -64,8 +65,8 @@ fn thermal_only(schedule: SwitchingSchedule) -> Settings {
 
 /// Run in this process, keeping the phase-referenced visibilities.
 fn run_keeping_visibilities(s: &Settings) -> RunResult {
-    let planned = pipeline::plan(s, "").unwrap();
-    pipeline::stream(
+    let planned = pipeline::plan(s, "", &aris::interrupt::stop).unwrap();
+    threads::stream(
         s,
         planned.header,
         Feed::Simulate(planned.stations),
@@ -229,14 +230,14 @@ fn the_longer_gap_across_a_block_costs_coherence() {
     let every_two = SwitchingSchedule::new(60, 20, 20)
         .unwrap()
         .with_fringe_finder(FringeFinderBlocks::new(2, 25, 60).unwrap());
-    let plain = pipeline::run(
+    let plain = threads::run(
         &troposphere_only(SwitchingSchedule::new(60, 20, 20).unwrap()),
         "",
         false,
     )
     .unwrap();
     let s = troposphere_only(every_two);
-    let blocked = pipeline::run(&s, "", false).unwrap();
+    let blocked = threads::run(&s, "", false).unwrap();
     let coherence = |r: &RunResult| r.image.coherence(s.target.flux_jy);
     let mean_residual = |r: &RunResult| {
         r.phases

@@ -21,7 +21,7 @@ fn error_free() -> aris::config::Settings {
 #[test]
 fn an_error_free_point_source_is_imaged_at_full_coherence_in_place() {
     let s = error_free();
-    let r = aris::pipeline::run(&s, "", false).expect("the pipeline runs");
+    let r = aris::threads::run(&s, "", false).expect("the pipeline runs");
     let coherence = r.image.coherence(s.target.flux_jy);
     let offset_px = r.image.offset_from(0.0, 0.0) / s.imaging.pixel_size_rad;
     assert!(coherence > 0.99, "coherence {coherence}");
@@ -49,7 +49,7 @@ fn a_target_off_the_phase_centre_is_found_where_it_is() {
             m_rad: s.target.offset_north_rad,
         }],
     };
-    let r = aris::pipeline::run(&s, "", false).expect("the pipeline runs");
+    let r = aris::threads::run(&s, "", false).expect("the pipeline runs");
     let off_px = r
         .image
         .offset_from(s.target.offset_east_rad, s.target.offset_north_rad)
@@ -71,7 +71,7 @@ fn a_calibrator_position_error_moves_the_target_where_the_papers_rotation_says()
     // and the astrometric offset measured from there must be small.
     let mut s = error_free();
     s.geometric.sigma_calibrator_rad = 0.3 * 1e3 * UAS;
-    let r = aris::pipeline::run(&s, "", false).expect("the pipeline runs");
+    let r = aris::threads::run(&s, "", false).expect("the pipeline runs");
     let shift = r.expected_shift_rad;
     assert!(
         shift.0.hypot(shift.1) > 50.0 * UAS,

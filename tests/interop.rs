@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use aris::config::{self, Sources};
 use aris::export::ExportKinds;
-use aris::pipeline;
+use aris::threads;
 use serde_json::{Value, json};
 
 fn manifest() -> PathBuf {
@@ -148,11 +148,12 @@ fn casa_pyuvdata_and_astropy_open_our_exchange_files() {
     })
     .expect("the interop observation loads");
     let t = Instant::now();
-    let planned = pipeline::plan(&settings, &text).expect("the observation plans");
-    let result = pipeline::stream(
+    let planned =
+        pipeline::plan(&settings, &text, &aris::interrupt::stop).expect("the observation plans");
+    let result = threads::stream(
         &settings,
         planned.header,
-        pipeline::Feed::Simulate(planned.stations),
+        threads::Feed::Simulate(planned.stations),
         None,
         false,
         Default::default(),

@@ -152,7 +152,7 @@ fn small(presets: &[&str]) -> Settings {
 
 /// Per-baseline RMS of the residual error phase after phase referencing, rad.
 fn residual_rms(s: &Settings) -> Vec<([u16; 2], f64)> {
-    let r = aris::pipeline::run(s, "", false).unwrap();
+    let r = aris::threads::run(s, "", false).unwrap();
     r.phases
         .iter()
         .map(|(b, p)| (*b, p.error_after.rms_rad()))

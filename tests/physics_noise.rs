@@ -45,7 +45,7 @@ fn settings(schedule: SwitchingSchedule, hours: u32) -> Settings {
 
 /// The calibrator-scan solutions of every space baseline that used the whole scan.
 fn space_solutions(s: &Settings) -> Vec<CalSolution> {
-    let stations = aris::pipeline::plan_stations(s).expect("the stations plan");
+    let stations = pipeline::plan_stations(s, &aris::interrupt::stop).expect("the stations plan");
     let space: Vec<bool> = stations
         .iter()
         .map(|st| st.info().kind == StationKind::Space)

@@ -181,7 +181,7 @@ impl Chain {
 fn run_seed(base: &Settings, seed: u64) -> (Vec<Sight>, Vec<Vec<u32>>, SeedRun) {
     let mut s = base.clone();
     s.seed = seed;
-    let stations = aris::pipeline::plan_stations(&s).expect("the stations plan");
+    let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).expect("the stations plan");
     assert_eq!(stations.len(), 2, "KP and the satellite");
     let mut chains = [Chain::new(&s, s.sky_frequency_hz), Chain::new(&s, LOW_HZ)];
     let n_cycles = (s.duration_s / s.schedule.cycle_s + 1) as usize;
@@ -275,7 +275,7 @@ impl Kolmogorov {
             fitted_ratio: None,
         };
         // Cross-check against the crate's implementation of the same equations.
-        let p = aris::pipeline::array_config(s)
+        let p = pipeline::array_config(s)
             .troposphere
             .expect("the troposphere is on");
         for rho in [10.0, 300.0, 1000.0, 3000.0, 20_000.0] {

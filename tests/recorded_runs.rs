@@ -103,7 +103,7 @@ fn the_stations_simulated_again_match_the_recorded_station_streams() {
         let header = aris::replay::read_header(&bytes, name).unwrap();
         let recorded = messages(&bytes);
         let (s, text) = aris::config::load_text(&header.config_toml, name).unwrap();
-        let planned = aris::pipeline::plan(&s, &text).unwrap();
+        let planned = pipeline::plan(&s, &text, &aris::interrupt::stop).unwrap();
         assert_eq!(planned.header, header, "{name}: the run header");
         for (i, station) in planned.stations.iter().enumerate() {
             let topic = format!("/station/{}", header.stations[i].code);

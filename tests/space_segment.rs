@@ -11,7 +11,7 @@ use stations::time::ObservingEpoch;
 #[test]
 fn the_eclipse_flag_changes_exactly_at_the_eclipse_times() {
     let (s, _) = load(&Sources::default()).expect("the default configuration is valid");
-    let stations = aris::pipeline::plan_stations(&s).expect("stations plan");
+    let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).expect("stations plan");
     let sat = stations.last().expect("the satellite is the last station");
     let sp = &s.space[0];
     let orbit = sp.elements.orbit().unwrap();
@@ -81,7 +81,7 @@ fn two_orbiting_antennas_each_follow_their_own_orbit() {
     s.duration_s = 600;
     assert_eq!(s.space.len(), 2);
     assert_eq!(s.space[1].code, "SAT2");
-    let stations = aris::pipeline::plan_stations(&s).unwrap();
+    let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).unwrap();
     let n = stations.len();
     let (a, b) = (stations[n - 2].sample(0), stations[n - 1].sample(0));
     let radius = |p: [f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();

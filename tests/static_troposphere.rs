@@ -22,7 +22,7 @@ fn static_troposphere_matches_eq_3_11_at_45_deg() {
     let mut per_3cm = 0.0;
     for seed in 1..=60u64 {
         s.seed = seed;
-        let stations = aris::pipeline::plan_stations(&s).unwrap();
+        let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).unwrap();
         let kp = &stations[0];
         // The second at which the target passes closest to 45 deg elevation.
         let off45 = |t: u32| (kp.sample(t).los[0].elevation_rad - 45f64.to_radians()).abs();

@@ -261,10 +261,10 @@ fn simulating_in_one_thread_equals_the_threaded_pipeline() {
     })
     .unwrap();
     s.duration_s = 1800;
-    let threaded = aris::pipeline::run(&s, &text, false).unwrap();
-    let planned = aris::pipeline::plan(&s, &text).unwrap();
-    let here = aris::pipeline::simulate_here(&s, planned.header.clone(), &planned.stations, false)
-        .unwrap();
+    let threaded = aris::threads::run(&s, &text, false).unwrap();
+    let planned = pipeline::plan(&s, &text, &aris::interrupt::stop).unwrap();
+    let here =
+        pipeline::simulate_here(&s, planned.header.clone(), &planned.stations, false).unwrap();
     assert_eq!(
         threaded.image.peak.flux_jy_per_beam.to_bits(),
         here.image.peak.flux_jy_per_beam.to_bits()
@@ -272,7 +272,7 @@ fn simulating_in_one_thread_equals_the_threaded_pipeline() {
     assert_eq!(threaded.image.restored, here.image.restored);
     assert_eq!(threaded.phases.len(), here.phases.len());
     // Imaging only (the sweeps' taps): the same image.
-    let lean = aris::pipeline::simulate_here(&s, planned.header, &planned.stations, true).unwrap();
+    let lean = pipeline::simulate_here(&s, planned.header, &planned.stations, true).unwrap();
     assert_eq!(threaded.image.restored, lean.image.restored);
     assert!(lean.phases.is_empty());
 }

@@ -14,7 +14,9 @@ pub mod resolve;
 
 use std::path::Path;
 
-pub use resolve::Settings;
+/// The resolved settings [`load`] returns (defined in the `pipeline` crate, which the stages
+/// read them from).
+pub use pipeline::Settings;
 
 /// The annotated built-in default configuration (printed by `aris config default`).
 pub const DEFAULT_TOML: &str = include_str!("default.toml");

@@ -36,7 +36,6 @@ use serde::{Deserialize, Serialize};
 use stations::array::{ArrayConfig, ArrayPlan, Station};
 
 use crate::config::Settings;
-use crate::pipeline;
 
 use super::grid::{Grid, Sim};
 

@@ -1,9 +1,9 @@
 //! The stages as transport-agnostic transformers, and the taps that turn the streams into
 //! the run's metrics.
 //!
-//! Every transport — threads over crossbeam channels ([`crate::pipeline`]), processes over
-//! iceoryx2 ([`crate::live`]), a recording ([`crate::replay`]) — drives these same types in
-//! the same stream order, which is what makes their results bit-identical:
+//! Every transport of the binary (threads over crossbeam channels, processes over iceoryx2,
+//! a recording) and the direct driver ([`crate::direct`]) drive these same types in the same
+//! stream order, which is what makes their results bit-identical:
 //!
 //! ```text
 //! Vec<StationSample> (one second) --CorrelatorStage--> FringeBatch
@@ -21,11 +21,12 @@ use imager::{Imager, ImagerConfig, Visibility, Weighting};
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch, StreamMessage, encode};
 use recordings::{RunHeader, SourceRole, StationKind, StationSample};
 
-use crate::config::Settings;
-use crate::pipeline::{
-    BaselinePhases, BaselineSeries, OrbitPoint, PhaseStats, RunResult, SeriesPoint, StationUsage,
-    UvPoint,
+use crate::plan::{calibrator_error_from_header, correlator_config, secondary_error_from_header};
+use crate::results::{
+    BaselinePhases, BaselineSeries, KeptVisibilities, OrbitPoint, PhaseStats, ReferenceImage,
+    RunResult, SeriesPoint, StationUsage, UvPoint,
 };
+use crate::settings::Settings;
 
 /// Sampling interval of the (u, v) coverage and orbit tracks kept for plots, s.
 const UV_SAMPLE_S: u32 = 30;
@@ -104,16 +105,25 @@ impl Emitted {
     }
 }
 
-/// Where the stages' encoded messages go (a recorder or a verifier), if anywhere.
-pub type Sink = Option<crossbeam_channel::Sender<Emitted>>;
+/// Where the stages' encoded messages go besides the next stage (a recorder, a verifier):
+/// each transport implements it over its own medium (the binary's threads over a channel,
+/// its stage processes over shared memory), so the stage layer knows none of them.
+pub trait Output {
+    /// Take one encoded message. An error ends the run (a recorder that stopped, say).
+    fn emit(&self, message: Emitted) -> Result<()>;
+}
 
-/// Send `message` to the sink, if there is one. A closed sink is an error of the run.
-pub fn emit<T: StreamMessage>(sink: &Sink, stream: Stream, message: &T) -> Result<()> {
-    if let Some(tx) = sink {
-        tx.send(Emitted::of(stream, message))
-            .map_err(|_| anyhow::anyhow!("the recorder stopped before the end of the run"))?;
+/// Encode `message` for `stream` and hand it to `output`, if there is one (with none,
+/// nothing is encoded).
+pub fn emit<T: StreamMessage>(
+    output: Option<&(dyn Output + Sync)>,
+    stream: Stream,
+    message: &T,
+) -> Result<()> {
+    match output {
+        Some(out) => out.emit(Emitted::of(stream, message)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The correlator stage: one second of every station's samples in, one fringe batch out.
@@ -126,7 +136,7 @@ impl CorrelatorStage {
     /// The correlator of the configured observation with `n_stations` stations.
     pub fn new(s: &Settings, n_stations: usize) -> Result<Self> {
         Ok(CorrelatorStage {
-            correlator: Correlator::new(crate::pipeline::correlator_config(s, n_stations))?,
+            correlator: Correlator::new(correlator_config(s, n_stations))?,
             seq: 0,
         })
     }
@@ -170,7 +180,7 @@ impl CalibratorStage {
         let calibrator = Calibrator::new(s.schedule).with_frequency_ratio(s.frequency_ratio());
         let calibrator = match &s.bigradient {
             Some(b) => {
-                let e = crate::pipeline::calibrator_error_from_header(header)?;
+                let e = calibrator_error_from_header(header)?;
                 let apparent = crate::astrometry::image_shift_for_error_rad(
                     (b.secondary.ra_rad, b.secondary.dec_rad),
                     (s.calibrator.ra_rad, s.calibrator.dec_rad),
@@ -573,10 +583,10 @@ impl Taps {
         for (b, points) in imaging.after_series {
             series.entry(b).or_default().target_after = points;
         }
-        let calibrator_error_rad = crate::pipeline::calibrator_error_from_header(&header)?;
+        let calibrator_error_rad = calibrator_error_from_header(&header)?;
         let visibilities = match (fringes.raw, imaging.referenced) {
             (Some([target_uncalibrated, calibrator]), Some(target_phase_referenced)) => {
-                Some(crate::pipeline::KeptVisibilities {
+                Some(KeptVisibilities {
                     target_uncalibrated,
                     calibrator,
                     target_phase_referenced,
@@ -595,7 +605,7 @@ impl Taps {
         // error moves it further.
         let expected_shift_rad = match &s.bigradient {
             Some(b) => {
-                let e = crate::pipeline::secondary_error_from_header(&header)?;
+                let e = secondary_error_from_header(&header)?;
                 let secondary_shift = crate::astrometry::image_shift_for_error_rad(
                     (s.target.ra_rad, s.target.dec_rad),
                     (b.secondary.ra_rad, b.secondary.dec_rad),
@@ -609,7 +619,7 @@ impl Taps {
             None => calibrator_shift_rad,
         };
         Ok(RunResult {
-            primary_only: primary_only_image.map(|image| crate::pipeline::ReferenceImage {
+            primary_only: primary_only_image.map(|image| ReferenceImage {
                 image,
                 expected_shift_rad: calibrator_shift_rad,
                 fringes: imaging.bigradient_fringes.0,

@@ -1,0 +1,51 @@
+//! The direct driver: the stages in one thread, no channels, no transport. The sweeps run
+//! many of these side by side (on rayon, in the binary); it drives the stages in the same
+//! stream order as every transport, so its result is theirs.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use recordings::RunHeader;
+use stations::array::Station;
+
+use crate::results::RunResult;
+use crate::settings::Settings;
+use crate::stages::{CalibratorStage, CorrelatorStage, Taps};
+
+/// Simulate the planned `stations` in this thread, driving the same stages in the same
+/// stream order as the transports of the binary (so with the same result), without channels or threads: the
+/// fast path of sweeps, which run many of these side by side. With `image_only` the taps
+/// only image (no phase statistics, series or coverage in the result; the image is the same).
+pub fn simulate_here(
+    s: &Settings,
+    header: RunHeader,
+    stations: &[Station],
+    image_only: bool,
+) -> Result<RunResult> {
+    let t0 = Instant::now();
+    let mut taps = if image_only {
+        Taps::imaging_only(s, &header)?
+    } else {
+        Taps::new(s, &header, false)?
+    };
+    let mut correlator = CorrelatorStage::new(s, header.stations.len())?;
+    let mut calibrator = CalibratorStage::new(s, &header)?;
+    for t in 0..s.duration_s {
+        let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
+        for sample in &batch {
+            taps.samples.add(sample);
+        }
+        let fringes = correlator.second(t, batch)?;
+        taps.fringes.add(&fringes)?;
+        let (_, calibrated) = calibrator.batch(fringes)?;
+        taps.imaging.add(&calibrated)?;
+    }
+    correlator.finish()?;
+    let (_, calibrated) = calibrator.finish(s.duration_s);
+    taps.imaging.add(&calibrated)?;
+    let mut timing = BTreeMap::new();
+    timing.insert("stream_s", t0.elapsed().as_secs_f64());
+    taps.finish(s, header, timing)
+}

@@ -1,0 +1,271 @@
+//! From the settings to the stages: the stage crates' configurations
+//! ([`array_config`], [`correlator_config`]), the planned array (every station planned on
+//! worker threads, [`plan_array`]), the run header ([`run_header`]) and the recording's time
+//! origin ([`epoch_unix_ns`]). Planning is done once, before samples flow
+//! (docs/ARCHITECTURE.md, "Plan once, then run").
+
+use std::thread;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow};
+
+use correlator::{CorrelatorConfig, SourceField};
+use recordings::{RunHeader, SourceInfo, SourceRole};
+use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, Station};
+use stations::troposphere::TroposphereParams;
+
+use crate::settings::Settings;
+
+/// Asked between units of work (each station planned): `Err` stops the work with that error
+/// (the binary's is its interrupt check: Ctrl-C or SIGTERM), `Ok` lets it go on.
+pub type Stop<'a> = &'a (dyn Fn() -> Result<()> + Sync);
+
+/// The array configuration for the stations crate.
+pub fn array_config(s: &Settings) -> ArrayConfig {
+    ArrayConfig {
+        start_utc: s.start_utc.clone(),
+        duration_s: s.duration_s,
+        schedule: s.schedule,
+        sources: s
+            .sources()
+            .iter()
+            .map(|src| (src.ra_rad, src.dec_rad))
+            .collect(),
+        ground: s
+            .ground_stations
+            .iter()
+            .map(|code| GroundSpec {
+                code: code.clone(),
+                sefd_zenith_jy: s.ground_sefd_zenith_jy,
+                zenith_opacity: s.zenith_opacity,
+                calibrator_band: (
+                    s.calibrator_ground_sefd_zenith_jy(),
+                    s.calibrator_zenith_opacity(),
+                ),
+                elevation_limit_rad: s.elevation_limit_rad,
+            })
+            .collect(),
+        space: s.space.clone(),
+        troposphere: s.troposphere.enabled.then_some(TroposphereParams {
+            c_w: s.troposphere.c_w,
+            scale_height_m: s.troposphere.scale_height_m,
+            screen_height_m: s.troposphere.screen_height_m,
+            inner_scale_m: s.troposphere.inner_scale_m,
+            outer_scale_m: s.troposphere.outer_scale_m,
+            wind_speed_m_s: s.troposphere.wind_speed_m_s,
+            wind_toward_azimuth_rad: s.troposphere.wind_toward_rad,
+            grid_spacing_m: s.troposphere.grid_spacing_m,
+        }),
+        static_zenith_error_m: s.troposphere.static_zenith_error_m,
+        ionosphere: s.ionosphere,
+        geometric: s.geometric,
+        seed: s.seed,
+        secondary_position_sigma_rad: s
+            .bigradient
+            .as_ref()
+            .map_or(0.0, |b| b.position_error_sigma_rad),
+    }
+}
+
+/// The source models of the correlator, from the configuration.
+fn source_fields(s: &Settings) -> Vec<SourceField> {
+    s.sources()
+        .iter()
+        .map(|src| SourceField {
+            ra_rad: src.ra_rad,
+            dec_rad: src.dec_rad,
+            model: src.model.clone(),
+        })
+        .collect()
+}
+
+/// The correlator's configuration for `n_stations` stations.
+pub fn correlator_config(s: &Settings, n_stations: usize) -> CorrelatorConfig {
+    CorrelatorConfig {
+        n_stations,
+        channel_frequencies_hz: s.channel_frequencies_hz(),
+        channel_width_hz: s.channel_width_hz(),
+        reference_frequency_hz: s.sky_frequency_hz,
+        eta: s.eta,
+        integration_s: 1.0,
+        sources: source_fields(s),
+        seed: s.seed,
+        thermal_noise: s.thermal_noise,
+        calibrator_band: s.separate_calibrator_band().then(|| correlator::Band {
+            channel_frequencies_hz: s.calibrator_channel_frequencies_hz(),
+            channel_width_hz: s.calibrator_channel_width_hz(),
+            reference_frequency_hz: s.calibrator_sky_frequency_hz(),
+        }),
+    }
+}
+
+/// Plan every station (in parallel: screens are the costly part).
+pub fn plan_stations(s: &Settings, stop: Stop) -> Result<Vec<Station>> {
+    Ok(plan_array(s, stop)?.stations)
+}
+
+/// The planned array: its stations and the draws they share.
+pub struct PlannedArray {
+    /// The stations, in stream order.
+    pub stations: Vec<Station>,
+    /// The per-pass draws shared by the array (EOP, calibrator position).
+    pub shared_draws: Vec<recordings::StaticDraw>,
+    /// The calibrator's a priori position error (east, north), rad.
+    pub calibrator_error_rad: (f64, f64),
+}
+
+/// Plan the array and every station; `stop` is asked before each station.
+pub fn plan_array(s: &Settings, stop: Stop) -> Result<PlannedArray> {
+    let plan = ArrayPlan::new(&array_config(s)).context("planning the array")?;
+    let n = plan.len();
+    let workers = thread::available_parallelism()
+        .map_or(1, |p| p.get())
+        .clamp(1, n.max(1));
+    // Workers take the next unplanned station until none is left (the orbiting antennas,
+    // last in the list, cost differently from the ground ones); the result does not depend
+    // on which worker planned which station.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut all: Vec<(usize, Result<Station>)> = thread::scope(|scope| {
+        let (plan, next) = (&plan, &next);
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                scope.spawn(move || {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if i >= n || stop().is_err() {
+                            break done;
+                        }
+                        done.push((i, plan.station(i).map_err(anyhow::Error::from)));
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    stop()?;
+    if all.len() != n {
+        return Err(anyhow!("a station-planning thread panicked"));
+    }
+    all.sort_by_key(|(i, _)| *i);
+    let stations = all
+        .into_iter()
+        .map(|(i, r)| r.with_context(|| format!("planning station {i}")))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(PlannedArray {
+        stations,
+        shared_draws: plan.static_draws(),
+        calibrator_error_rad: plan.calibrator_position_error_rad(),
+    })
+}
+
+/// The run header of the configured observation: `stations` and `draws` come from the
+/// planned stations ([`Station::info`], [`Station::static_draws`]) and the array's shared draws.
+pub fn run_header(
+    s: &Settings,
+    config_toml: &str,
+    stations: Vec<recordings::StationInfo>,
+    draws: Vec<recordings::StaticDraw>,
+) -> RunHeader {
+    RunHeader {
+        // Every workspace member shares the workspace version, so this is `aris`'s too.
+        aris_version: env!("CARGO_PKG_VERSION").to_string(),
+        config_toml: config_toml.to_string(),
+        seed: s.seed,
+        start_utc: s.start_utc.clone(),
+        duration_s: s.duration_s,
+        stations,
+        sources: s
+            .sources()
+            .iter()
+            .zip(SourceRole::ALL)
+            .map(|(src, role)| SourceInfo {
+                name: role.name().into(),
+                ra_rad: src.ra_rad,
+                dec_rad: src.dec_rad,
+                flux_jy: src.flux_jy,
+            })
+            .collect(),
+        channel_frequencies_hz: s.channel_frequencies_hz(),
+        channel_width_hz: s.channel_width_hz(),
+        static_draws: draws,
+    }
+}
+
+/// The calibrator's a priori position error (east, north), rad, as the header logs it.
+pub fn calibrator_error_from_header(header: &RunHeader) -> Result<(f64, f64)> {
+    position_error_from_header(header, "calibrator")
+}
+
+/// The secondary calibrator's a priori position error (east, north), rad, as the run header
+/// records it (bigradient runs).
+pub fn secondary_error_from_header(header: &RunHeader) -> Result<(f64, f64)> {
+    position_error_from_header(header, "secondary")
+}
+
+/// The drawn a priori position error `<which>_position_error_east/north` of the header.
+fn position_error_from_header(header: &RunHeader, which: &str) -> Result<(f64, f64)> {
+    let get = |name: &str| {
+        header
+            .static_draws
+            .iter()
+            .find(|d| d.station == "*" && d.name == name)
+            .map(|d| d.value)
+            .ok_or_else(|| anyhow!("the run header has no draw {name}"))
+    };
+    Ok((
+        get(&format!("{which}_position_error_east"))?,
+        get(&format!("{which}_position_error_north"))?,
+    ))
+}
+
+/// The observation start as nanoseconds since 1970 (UTC), the log-time origin of recordings.
+pub fn epoch_unix_ns(s: &Settings) -> Result<u64> {
+    let epoch = stations::time::ObservingEpoch::parse_utc(&s.start_utc)
+        .map_err(|e| anyhow!("observation start {}: {e}", s.start_utc))?;
+    let unix_s = epoch.instant(0.0).to_unix_seconds();
+    if !(0.0..1.8e10).contains(&unix_s) {
+        return Err(anyhow!(
+            "observation start {} is outside the range a recording can stamp",
+            s.start_utc
+        ));
+    }
+    Ok((unix_s * 1e9).round() as u64)
+}
+
+/// A planned run: the header and the stations, ready to stream.
+pub struct Planned {
+    /// The run header.
+    pub header: RunHeader,
+    /// The stations, in stream order.
+    pub stations: Vec<Station>,
+    /// Wall-clock seconds of the planning.
+    pub plan_s: f64,
+}
+
+/// Plan the configured observation: every station, and the run header.
+pub fn plan(s: &Settings, config_toml: &str, stop: Stop) -> Result<Planned> {
+    let t0 = Instant::now();
+    let PlannedArray {
+        stations,
+        shared_draws,
+        ..
+    } = plan_array(s, stop)?;
+    let header = run_header(
+        s,
+        config_toml,
+        stations.iter().map(Station::info).collect(),
+        shared_draws
+            .into_iter()
+            .chain(stations.iter().flat_map(Station::static_draws))
+            .collect(),
+    );
+    Ok(Planned {
+        header,
+        stations,
+        plan_s: t0.elapsed().as_secs_f64(),
+    })
+}
