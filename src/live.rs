@@ -49,7 +49,7 @@ use recordings::{RunHeader, StaticDraw, StationInfo, StationSample};
 use crate::config::{self, Settings};
 use crate::interrupt::{self, Signal};
 use crate::record::RecordingSession;
-use pipeline::{CalibratorStage, CorrelatorStage, Emitted, Stream, Taps};
+use pipeline::{CalibratorStage, CorrelatorStage, Emitted, Output, Stream, Taps};
 
 /// File name of the recording inside a results folder.
 pub const RECORDING: &str = "run.mcap";
@@ -386,12 +386,19 @@ impl Outbox {
     }
 
     fn send<T: StreamMessage>(&self, message: &T) -> Result<()> {
-        let e = Emitted::of(self.stream, message);
-        self.frame(e.seq, e.t_s, false, &e.bytes)
+        self.emit(Emitted::of(self.stream, message))
     }
 
     fn end(&self) -> Result<()> {
         self.frame(u64::MAX, 0, true, &[])
+    }
+}
+
+/// The process transport's [`Output`]: a message goes to the stream's subscribers in shared
+/// memory, framed (and fragmented) as the module's text says.
+impl Output for Outbox {
+    fn emit(&self, message: Emitted) -> Result<()> {
+        self.frame(message.seq, message.t_s, false, &message.bytes)
     }
 }
 
