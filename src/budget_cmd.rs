@@ -13,10 +13,10 @@ pub fn inputs_for(s: &Settings, elevation_rad: f64) -> budget::BudgetInputs {
     b.cycle_time_s = f64::from(s.schedule.cycle_s);
     b.separation_rad = s.separation_rad;
     b.elevation_rad = elevation_rad;
-    b.c_n = s.troposphere.c_w * 1e-7;
-    b.scale_height_m = s.troposphere.scale_height_m;
-    b.troposphere_height_m = s.troposphere.screen_height_m;
-    b.wind_speed_m_s = s.troposphere.wind_speed_m_s;
+    b.c_n = s.troposphere.screen.c_w * 1e-7;
+    b.scale_height_m = s.troposphere.screen.scale_height_m;
+    b.troposphere_height_m = s.troposphere.screen.screen_height_m;
+    b.wind_speed_m_s = s.troposphere.screen.wind_speed_m_s;
     b.zenith_path_error_m = s.troposphere.static_zenith_error_m;
     if let Some(sp) = s.space.first() {
         b.thermal.sefd_1_jy = s.ground_sefd_zenith_jy;

@@ -162,15 +162,15 @@ pub fn estimate(s: &Settings, work: Work) -> Estimate {
     let pierce_zenith = std::f64::consts::FRAC_PI_2 - s.elevation_limit_rad;
     if s.troposphere.enabled {
         let tr = &s.troposphere;
-        let radius = tr.screen_height_m * pierce_zenith.tan();
+        let radius = tr.screen.screen_height_m * pierce_zenith.tan();
         shared.push(Part {
             what: "the tropospheric screens",
             bytes: screen_bytes(
                 t,
-                tr.wind_speed_m_s,
-                tr.grid_spacing_m,
+                tr.screen.wind_speed_m_s,
+                tr.screen.grid_spacing_m,
                 radius,
-                tr.outer_scale_m,
+                tr.screen.outer_scale_m,
                 1.0,
             )
             .total(ground, workers),

@@ -180,7 +180,7 @@ fn plot(path: &Path, s: &Settings, series: &ScreenSeries) -> Result<()> {
     let title = match series.component {
         Component::Troposphere => format!(
             "{}: dynamic tropospheric excess path toward the target (C_w = {}, {:.0} m/s)",
-            series.station, s.troposphere.c_w, s.troposphere.wind_speed_m_s
+            series.station, s.troposphere.screen.c_w, s.troposphere.screen.wind_speed_m_s
         ),
         Component::Ionosphere => format!(
             "{}: dynamic ionospheric excess path toward the target at {:.1} GHz",

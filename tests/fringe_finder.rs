@@ -213,7 +213,7 @@ fn troposphere_only(schedule: SwitchingSchedule) -> Settings {
     s.duration_s = 3600;
     s.schedule = schedule;
     s.sky_frequency_hz = 22e9;
-    s.troposphere.c_w = 2.0;
+    s.troposphere.screen.c_w = 2.0;
     s.troposphere.static_zenith_error_m = 0.0;
     s.ionosphere = None;
     s.without_geometric_errors();

@@ -168,7 +168,7 @@ fn non_dispersive_errors_are_removed_as_well_as_by_same_frequency_referencing() 
     let tropo_only = |p: &[&str]| {
         let mut s = small(p);
         s.ionosphere = None;
-        s.troposphere.c_w = 0.3;
+        s.troposphere.screen.c_w = 0.3;
         s
     };
     let same = residual_rms(&tropo_only(&[]));

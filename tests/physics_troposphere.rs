@@ -43,7 +43,7 @@ fn settings() -> Settings {
     s.ionosphere = None;
     s.thermal_noise = false;
     // The paper's standard case (defaults, asserted so that a changed default is noticed).
-    assert_eq!(s.troposphere.c_w, 2.0);
+    assert_eq!(s.troposphere.screen.c_w, 2.0);
     assert_eq!(s.sky_frequency_hz, 43e9);
     assert_eq!(s.channels, 1);
     assert!((s.separation_rad.to_degrees() - 2.0).abs() < 1e-12);
@@ -267,11 +267,11 @@ const FIT_POINTS: usize = 201;
 
 impl Kolmogorov {
     fn new(s: &Settings) -> Self {
-        let c_n = s.troposphere.c_w * 1e-7;
+        let c_n = s.troposphere.screen.c_w * 1e-7;
         let k = Kolmogorov {
-            c2: c_n * c_n * 1.4 * s.troposphere.scale_height_m,
-            l1: s.troposphere.inner_scale_m,
-            l2: s.troposphere.outer_scale_m,
+            c2: c_n * c_n * 1.4 * s.troposphere.screen.scale_height_m,
+            l1: s.troposphere.screen.inner_scale_m,
+            l2: s.troposphere.screen.outer_scale_m,
             fitted_ratio: None,
         };
         // Cross-check against the crate's implementation of the same equations.
@@ -340,16 +340,16 @@ struct Pierce {
 
 /// Where the line of sight at (azimuth, elevation) at time t pierces the moving pattern.
 fn pierce(s: &Settings, t: f64, az: f64, el: f64) -> Pierce {
-    pierce_with_wind(s, t, az, el, s.troposphere.wind_speed_m_s)
+    pierce_with_wind(s, t, az, el, s.troposphere.screen.wind_speed_m_s)
 }
 
 /// [`pierce`] with a given signed wind speed (negative: the screen moving the other way).
 fn pierce_with_wind(s: &Settings, t: f64, az: f64, el: f64, v: f64) -> Pierce {
     let z = PI / 2.0 - el;
-    let r = s.troposphere.screen_height_m * z.tan();
+    let r = s.troposphere.screen.screen_height_m * z.tan();
     let (we, wn) = (
-        s.troposphere.wind_toward_rad.sin(),
-        s.troposphere.wind_toward_rad.cos(),
+        s.troposphere.screen.wind_toward_azimuth_rad.sin(),
+        s.troposphere.screen.wind_toward_azimuth_rad.cos(),
     );
     Pierce {
         x: [r * az.sin() - v * t * we, r * az.cos() - v * t * wn],
@@ -409,11 +409,12 @@ impl BinSums {
 
 /// Eq 3-5 (rad) at zenith angle z.
 fn eq_3_5(s: &Settings, z: f64) -> f64 {
-    let c_n = s.troposphere.c_w * 1e-7;
+    let c_n = s.troposphere.screen.c_w * 1e-7;
     let sec = 1.0 / z.cos();
-    TAU * s.sky_frequency_hz * c_n * (1.4 * s.troposphere.scale_height_m).sqrt() * sec.sqrt() / C
-        * (s.troposphere.wind_speed_m_s * f64::from(s.schedule.cycle_s) / 2.0
-            + s.troposphere.screen_height_m * s.separation_rad * sec)
+    TAU * s.sky_frequency_hz * c_n * (1.4 * s.troposphere.screen.scale_height_m).sqrt() * sec.sqrt()
+        / C
+        * (s.troposphere.screen.wind_speed_m_s * f64::from(s.schedule.cycle_s) / 2.0
+            + s.troposphere.screen.screen_height_m * s.separation_rad * sec)
             .powf(5.0 / 6.0)
 }
 
@@ -433,7 +434,7 @@ fn half_cycle_phase_difference_follows_eq_3_5() {
     let mut paper = BinSums::new(1);
     let mut exact = BinSums::new(1);
     let mut reversed = BinSums::new(1);
-    let v = s.troposphere.wind_speed_m_s;
+    let v = s.troposphere.screen.wind_speed_m_s;
     for t in half..s.duration_s {
         let (a, b) = (&e.sights[t as usize], &e.sights[(t - half) as usize]);
         if !(a.good[0] && b.good[1]) {

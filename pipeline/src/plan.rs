@@ -12,7 +12,6 @@ use anyhow::{Context, Result, anyhow};
 use correlator::{CorrelatorConfig, SourceField};
 use recordings::{RunHeader, SourceInfo, SourceRole};
 use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, Station};
-use stations::troposphere::TroposphereParams;
 
 use crate::settings::Settings;
 
@@ -46,16 +45,7 @@ pub fn array_config(s: &Settings) -> ArrayConfig {
             })
             .collect(),
         space: s.space.clone(),
-        troposphere: s.troposphere.enabled.then_some(TroposphereParams {
-            c_w: s.troposphere.c_w,
-            scale_height_m: s.troposphere.scale_height_m,
-            screen_height_m: s.troposphere.screen_height_m,
-            inner_scale_m: s.troposphere.inner_scale_m,
-            outer_scale_m: s.troposphere.outer_scale_m,
-            wind_speed_m_s: s.troposphere.wind_speed_m_s,
-            wind_toward_azimuth_rad: s.troposphere.wind_toward_rad,
-            grid_spacing_m: s.troposphere.grid_spacing_m,
-        }),
+        troposphere: s.troposphere.enabled.then_some(s.troposphere.screen),
         static_zenith_error_m: s.troposphere.static_zenith_error_m,
         ionosphere: s.ionosphere,
         geometric: s.geometric,

@@ -3,6 +3,7 @@
 //! builds these; the stage layer only reads them.
 
 use recordings::SwitchingSchedule;
+use stations::troposphere::TroposphereParams;
 
 /// One source of the pair, resolved.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,27 +25,15 @@ pub struct SourceSettings {
 /// One orbiting antenna, resolved: the station stage's own description.
 pub type SpaceSettings = stations::array::SpaceSpec;
 
-/// The troposphere, resolved (section 4.1.1).
+/// The troposphere, resolved (section 4.1.1): the dynamic screen's parameters are the
+/// stations crate's own ([`TroposphereParams`], validated by the configuration layer with the
+/// same rules), with the two settings that are not the screen's.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TroposphereSettings {
     /// Dynamic screen on or off.
     pub enabled: bool,
-    /// Modified structure coefficient C_w.
-    pub c_w: f64,
-    /// Water-vapour scale height H_s, m.
-    pub scale_height_m: f64,
-    /// Screen height H_w, m.
-    pub screen_height_m: f64,
-    /// Wind speed v_w, m/s.
-    pub wind_speed_m_s: f64,
-    /// Azimuth the wind blows toward, rad.
-    pub wind_toward_rad: f64,
-    /// Inner scale L1, m.
-    pub inner_scale_m: f64,
-    /// Outer scale L2, m.
-    pub outer_scale_m: f64,
-    /// Screen grid spacing, m.
-    pub grid_spacing_m: f64,
+    /// The dynamic screen (used when `enabled`; resolved and checked either way).
+    pub screen: TroposphereParams,
     /// Standard deviation of the static zenith excess path error, m.
     pub static_zenith_error_m: f64,
 }

@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 
 use recordings::SwitchingSchedule;
 use stations::array::OrbitHeights;
+use stations::troposphere::TroposphereParams;
 
 use super::ConfigError;
 use super::quantity::{Dimension, parse, parse_dec, parse_ra};
@@ -959,8 +960,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             ),
         );
     }
-    let troposphere = TroposphereSettings {
-        enabled: t.enabled,
+    let screen = TroposphereParams {
         c_w: t.c_w,
         scale_height_m: r.ranged(
             "troposphere.scale_height",
@@ -983,7 +983,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             |v| (0.5..=200.0).contains(&v),
             "must be from 0.5 to 200 m/s (the frozen screen must move past the antenna)",
         ),
-        wind_toward_rad: r.quantity("troposphere.wind_toward", &t.wind_toward, Angle),
+        wind_toward_azimuth_rad: r.quantity("troposphere.wind_toward", &t.wind_toward, Angle),
         inner_scale_m: r.ranged(
             "troposphere.inner_scale",
             &t.inner_scale,
@@ -1005,6 +1005,10 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             |v| (0.5..=64.0).contains(&v),
             "must be from 0.5 to 64 m",
         ),
+    };
+    let troposphere = TroposphereSettings {
+        enabled: t.enabled,
+        screen,
         static_zenith_error_m: r.ranged(
             "troposphere.static_zenith_error",
             &t.static_zenith_error,
@@ -1013,9 +1017,9 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             "must be from 0 to 10 m",
         ),
     };
-    if troposphere.grid_spacing_m.is_finite()
-        && troposphere.inner_scale_m.is_finite()
-        && troposphere.grid_spacing_m * INNER_SCALE_CELLS > troposphere.inner_scale_m
+    if troposphere.screen.grid_spacing_m.is_finite()
+        && troposphere.screen.inner_scale_m.is_finite()
+        && troposphere.screen.grid_spacing_m * INNER_SCALE_CELLS > troposphere.screen.inner_scale_m
         && !r.failed(&["troposphere.grid_spacing", "troposphere.inner_scale"])
     {
         r.fail(
@@ -1027,7 +1031,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             ),
         );
     }
-    if troposphere.inner_scale_m >= troposphere.outer_scale_m
+    if troposphere.screen.inner_scale_m >= troposphere.screen.outer_scale_m
         && !r.failed(&["troposphere.inner_scale", "troposphere.outer_scale"])
     {
         r.fail(
