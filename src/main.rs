@@ -532,19 +532,21 @@ fn main() -> ExitCode {
             }
             let result = calibrators(
                 &cat,
-                target,
-                probability,
-                table_5_1,
-                band,
-                max_sep,
-                min_flux,
-                baseline,
-                limits,
-                min_snr,
-                region,
-                trials,
-                seed,
-                &out,
+                &CalibratorsRequest {
+                    target,
+                    probability,
+                    table_5_1,
+                    band,
+                    max_sep,
+                    min_flux,
+                    baseline_m: baseline,
+                    limits,
+                    min_snr,
+                    region,
+                    trials,
+                    seed,
+                    out: &out,
+                },
             );
             match result {
                 Ok(text) => {
@@ -949,24 +951,53 @@ fn run_replay(
     ExitCode::SUCCESS
 }
 
-/// `aris calibrators` once the catalogue is read: the text to print.
-#[allow(clippy::too_many_arguments)]
-fn calibrators(
-    cat: &catalogues::Catalogue,
+/// What `aris calibrators` was asked, once its arguments are parsed (the catalogue aside).
+struct CalibratorsRequest<'a> {
+    /// List and rank the candidates around this target (RA, Dec), rad.
     target: Option<(f64, f64)>,
+    /// The Monte Carlo probability of a candidate within `max_sep`.
     probability: bool,
+    /// The paper's table 5-1.
     table_5_1: bool,
+    /// The observing band, Hz.
     band: Option<f64>,
+    /// Maximum separation, rad.
     max_sep: Option<f64>,
+    /// Minimum predicted flux density on the baseline, Jy.
     min_flux: Option<f64>,
+    /// Projected baseline of the prediction, m.
     baseline_m: f64,
+    /// What to do with predictions that rest on an upper limit.
     limits: calibrators_cmd::LimitPolicy,
+    /// Minimum single-scan calibrator SNR.
     min_snr: f64,
+    /// The Monte Carlo region.
     region: catalogues::SkyRegion,
+    /// Monte Carlo targets.
     trials: u64,
+    /// Monte Carlo seed.
     seed: u64,
-    out: &std::path::Path,
-) -> anyhow::Result<String> {
+    /// The output folder.
+    out: &'a Path,
+}
+
+/// `aris calibrators` once the catalogue is read: the text to print.
+fn calibrators(cat: &catalogues::Catalogue, req: &CalibratorsRequest) -> anyhow::Result<String> {
+    let &CalibratorsRequest {
+        target,
+        probability,
+        table_5_1,
+        band,
+        max_sep,
+        min_flux,
+        baseline_m,
+        limits,
+        min_snr,
+        region,
+        trials,
+        seed,
+        out,
+    } = req;
     use anyhow::{Context, anyhow};
     let band_of = |hz: f64| calibrators_cmd::Band {
         frequency_hz: hz,
