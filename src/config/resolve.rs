@@ -9,7 +9,7 @@ use stations::troposphere::TroposphereParams;
 
 use super::ConfigError;
 use super::quantity::{Dimension, parse, parse_dec, parse_ra};
-use super::raw::RawConfig;
+use super::raw::{RawConfig, RawGeometric, RawImaging, RawIonosphere, RawTroposphere};
 
 use pipeline::settings::{
     BigradientSettings, CalibratorBand, ImagingSettings, Settings, SourceSettings, SpaceSettings,
@@ -947,8 +947,100 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         );
     }
 
-    // [troposphere]
-    let t = &raw.troposphere;
+    let troposphere = troposphere_section(&mut r, &raw.troposphere);
+    let ionosphere = ionosphere_section(&mut r, &raw.ionosphere);
+    let geometric = geometric_section(&mut r, &raw.geometric);
+    let imaging = imaging_section(&mut r, &raw.imaging);
+
+    if !r.errors.is_empty() {
+        return Err(r.errors);
+    }
+    // The pair straddles the centre: the target half a separation behind the calibrator's
+    // position angle, the calibrator half a separation ahead.
+    let (t_ra, t_dec) = offset_position(
+        centre_ra,
+        centre_dec,
+        separation_rad / 2.0,
+        position_angle_rad + PI,
+    );
+    let (c_ra, c_dec) = offset_position(
+        centre_ra,
+        centre_dec,
+        separation_rad / 2.0,
+        position_angle_rad,
+    );
+    // The secondary calibrator, seen from the target.
+    let (s_ra, s_dec) = offset_position(t_ra, t_dec, secondary_separation_rad, secondary_pa_rad);
+    let bigradient = bg.enabled.then(|| BigradientSettings {
+        secondary: SourceSettings {
+            ra_rad: s_ra,
+            dec_rad: s_dec,
+            flux_jy: secondary_flux,
+            offset_east_rad: 0.0,
+            offset_north_rad: 0.0,
+            model: correlator::SourceModel::point(secondary_flux),
+        },
+        separation_rad: secondary_separation_rad,
+        every: schedule.secondary_every,
+        solution_interval_s,
+        min_snr: bg.min_snr,
+        position_error_sigma_rad: secondary_position_sigma_rad,
+    });
+    Ok(Settings {
+        bigradient,
+        start_utc: o.start.clone(),
+        duration_s,
+        seed: o.seed,
+        separation_rad,
+        position_angle_rad,
+        pair_centre_rad: (centre_ra, centre_dec),
+        target: target_settings(t_ra, t_dec, target_flux, off_e, off_n, components),
+        calibrator: SourceSettings {
+            ra_rad: c_ra,
+            dec_rad: c_dec,
+            flux_jy: cal_flux,
+            offset_east_rad: 0.0,
+            offset_north_rad: 0.0,
+            model: correlator::SourceModel::point(cal_flux),
+        },
+        sky_frequency_hz,
+        bandwidth_hz,
+        channels: f.channels as usize,
+        eta: f.eta,
+        calibrator_band: CalibratorBand {
+            sky_frequency_hz: f
+                .calibrator_sky_frequency
+                .is_some()
+                .then_some(cal_sky_frequency_hz),
+            bandwidth_hz: f.calibrator_bandwidth.is_some().then_some(cal_bandwidth_hz),
+            channels: f
+                .calibrator_channels
+                .map(|_| cal_channels.clamp(1, 65536) as usize),
+            ground_sefd_zenith_jy: g
+                .calibrator_sefd_zenith
+                .is_some()
+                .then_some(cal_ground_sefd),
+            zenith_opacity: g.calibrator_zenith_opacity,
+        },
+        schedule,
+        ground_stations: g.stations.clone(),
+        elevation_limit_rad,
+        ground_sefd_zenith_jy: ground_sefd,
+        zenith_opacity: g.zenith_opacity,
+        space,
+        troposphere,
+        ionosphere,
+        geometric,
+        thermal_noise: raw.noise.thermal,
+        imaging,
+    })
+}
+
+/// `[troposphere]`, resolved: the dynamic screen (with the bounds of the stations crate's
+/// model) and the static zenith error, each bad value reported by its key.
+fn troposphere_section(r: &mut Resolver, t: &RawTroposphere) -> TroposphereSettings {
+    use Dimension::*;
+    let positive = |v: f64| v > 0.0;
     // The bounds of the troposphere model itself (stations::troposphere).
     use stations::troposphere::{C_W_MAX, INNER_SCALE_CELLS};
     if !(t.c_w > 0.0 && t.c_w <= C_W_MAX) {
@@ -1042,9 +1134,18 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             ),
         );
     }
+    troposphere
+}
 
-    // [ionosphere]
-    let io = &raw.ionosphere;
+/// `[ionosphere]`, resolved: `None` when both its dynamic and static parts are off (every
+/// key is checked either way).
+fn ionosphere_section(
+    r: &mut Resolver,
+    io: &RawIonosphere,
+) -> Option<stations::ionosphere::IonosphereParams> {
+    use Dimension::*;
+    use stations::troposphere::INNER_SCALE_CELLS;
+    let positive = |v: f64| v > 0.0;
     let c_i = match io.c_i.trim() {
         "model" => None,
         text => match text.parse::<f64>() {
@@ -1122,13 +1223,18 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             format!("must be at most 1/{INNER_SCALE_CELLS} of the inner scale"),
         );
     }
-    let ionosphere = (io.enabled || io.static_vtec_error_tecu > 0.0).then_some(iono_params);
+    (io.enabled || io.static_vtec_error_tecu > 0.0).then_some(iono_params)
+}
 
-    // [geometric]
-    let ge = &raw.geometric;
+/// `[geometric]`, resolved: the per-pass error sigmas of table 4-1.
+fn geometric_section(
+    r: &mut Resolver,
+    ge: &RawGeometric,
+) -> stations::geometric_errors::GeometricErrorConfig {
+    use Dimension::*;
     let small = |v: f64| (0.0..1.0).contains(&v);
     let mas = |v: f64| (0.0..=1e3 * stations::geometric_errors::RAD_PER_MAS).contains(&v);
-    let geometric = stations::geometric_errors::GeometricErrorConfig {
+    stations::geometric_errors::GeometricErrorConfig {
         sigma_horizontal_m: r.ranged(
             "geometric.station_position_horizontal",
             &ge.station_position_horizontal,
@@ -1172,10 +1278,13 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
             "must be from 0 to 1000 mas",
         ),
         odda_m: 0.0,
-    };
+    }
+}
 
-    // [imaging]
-    let im = &raw.imaging;
+/// `[imaging]`, resolved (section 4.2.1).
+fn imaging_section(r: &mut Resolver, im: &RawImaging) -> ImagingSettings {
+    use Dimension::*;
+    let positive = |v: f64| v > 0.0;
     if !(im.pixels >= 16 && im.pixels <= 8192 && (im.pixels as u64).is_power_of_two()) {
         r.fail(
             "imaging.pixels",
@@ -1234,97 +1343,15 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         positive,
         "must be positive",
     );
-
-    if !r.errors.is_empty() {
-        return Err(r.errors);
+    ImagingSettings {
+        pixels: im.pixels as usize,
+        pixel_size_rad,
+        clean_box: im.clean_box as usize,
+        loop_gain: im.loop_gain,
+        max_iterations: im.max_iterations as usize,
+        uniform,
+        space_baselines_only,
     }
-    // The pair straddles the centre: the target half a separation behind the calibrator's
-    // position angle, the calibrator half a separation ahead.
-    let (t_ra, t_dec) = offset_position(
-        centre_ra,
-        centre_dec,
-        separation_rad / 2.0,
-        position_angle_rad + PI,
-    );
-    let (c_ra, c_dec) = offset_position(
-        centre_ra,
-        centre_dec,
-        separation_rad / 2.0,
-        position_angle_rad,
-    );
-    // The secondary calibrator, seen from the target.
-    let (s_ra, s_dec) = offset_position(t_ra, t_dec, secondary_separation_rad, secondary_pa_rad);
-    let bigradient = bg.enabled.then(|| BigradientSettings {
-        secondary: SourceSettings {
-            ra_rad: s_ra,
-            dec_rad: s_dec,
-            flux_jy: secondary_flux,
-            offset_east_rad: 0.0,
-            offset_north_rad: 0.0,
-            model: correlator::SourceModel::point(secondary_flux),
-        },
-        separation_rad: secondary_separation_rad,
-        every: schedule.secondary_every,
-        solution_interval_s,
-        min_snr: bg.min_snr,
-        position_error_sigma_rad: secondary_position_sigma_rad,
-    });
-    Ok(Settings {
-        bigradient,
-        start_utc: o.start.clone(),
-        duration_s,
-        seed: o.seed,
-        separation_rad,
-        position_angle_rad,
-        pair_centre_rad: (centre_ra, centre_dec),
-        target: target_settings(t_ra, t_dec, target_flux, off_e, off_n, components),
-        calibrator: SourceSettings {
-            ra_rad: c_ra,
-            dec_rad: c_dec,
-            flux_jy: cal_flux,
-            offset_east_rad: 0.0,
-            offset_north_rad: 0.0,
-            model: correlator::SourceModel::point(cal_flux),
-        },
-        sky_frequency_hz,
-        bandwidth_hz,
-        channels: f.channels as usize,
-        eta: f.eta,
-        calibrator_band: CalibratorBand {
-            sky_frequency_hz: f
-                .calibrator_sky_frequency
-                .is_some()
-                .then_some(cal_sky_frequency_hz),
-            bandwidth_hz: f.calibrator_bandwidth.is_some().then_some(cal_bandwidth_hz),
-            channels: f
-                .calibrator_channels
-                .map(|_| cal_channels.clamp(1, 65536) as usize),
-            ground_sefd_zenith_jy: g
-                .calibrator_sefd_zenith
-                .is_some()
-                .then_some(cal_ground_sefd),
-            zenith_opacity: g.calibrator_zenith_opacity,
-        },
-        schedule,
-        ground_stations: g.stations.clone(),
-        elevation_limit_rad,
-        ground_sefd_zenith_jy: ground_sefd,
-        zenith_opacity: g.zenith_opacity,
-        space,
-        troposphere,
-        ionosphere,
-        geometric,
-        thermal_noise: raw.noise.thermal,
-        imaging: ImagingSettings {
-            pixels: im.pixels as usize,
-            pixel_size_rad,
-            clean_box: im.clean_box as usize,
-            loop_gain: im.loop_gain,
-            max_iterations: im.max_iterations as usize,
-            uniform,
-            space_baselines_only,
-        },
-    })
 }
 
 #[cfg(test)]
