@@ -152,7 +152,7 @@ fn small(presets: &[&str]) -> Settings {
 
 /// Per-baseline RMS of the residual error phase after phase referencing, rad.
 fn residual_rms(s: &Settings) -> Vec<([u16; 2], f64)> {
-    let r = aris::pipeline::run(s, "", false).unwrap();
+    let r = aris::threads::run(s, "", false).unwrap();
     r.phases
         .iter()
         .map(|(b, p)| (*b, p.error_after.rms_rad()))
@@ -168,7 +168,7 @@ fn non_dispersive_errors_are_removed_as_well_as_by_same_frequency_referencing() 
     let tropo_only = |p: &[&str]| {
         let mut s = small(p);
         s.ionosphere = None;
-        s.troposphere.c_w = 0.3;
+        s.troposphere.screen.c_w = 0.3;
         s
     };
     let same = residual_rms(&tropo_only(&[]));

@@ -5,282 +5,16 @@ use std::f64::consts::PI;
 
 use recordings::SwitchingSchedule;
 use stations::array::OrbitHeights;
+use stations::troposphere::TroposphereParams;
 
 use super::ConfigError;
 use super::quantity::{Dimension, parse, parse_dec, parse_ra};
-use super::raw::RawConfig;
+use super::raw::{RawConfig, RawGeometric, RawImaging, RawIonosphere, RawTroposphere};
 
-/// One source of the pair, resolved.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SourceSettings {
-    /// Right ascension of the correlator's phase centre, rad.
-    pub ra_rad: f64,
-    /// Declination of the phase centre, rad.
-    pub dec_rad: f64,
-    /// Point-source flux density, Jy.
-    pub flux_jy: f64,
-    /// True position east of the phase centre, rad.
-    pub offset_east_rad: f64,
-    /// True position north of the phase centre, rad.
-    pub offset_north_rad: f64,
-    /// The brightness model, offsets from the phase centre.
-    pub model: correlator::SourceModel,
-}
-
-/// One orbiting antenna, resolved: the station stage's own description.
-pub type SpaceSettings = stations::array::SpaceSpec;
-
-/// The troposphere, resolved (section 4.1.1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TroposphereSettings {
-    /// Dynamic screen on or off.
-    pub enabled: bool,
-    /// Modified structure coefficient C_w.
-    pub c_w: f64,
-    /// Water-vapour scale height H_s, m.
-    pub scale_height_m: f64,
-    /// Screen height H_w, m.
-    pub screen_height_m: f64,
-    /// Wind speed v_w, m/s.
-    pub wind_speed_m_s: f64,
-    /// Azimuth the wind blows toward, rad.
-    pub wind_toward_rad: f64,
-    /// Inner scale L1, m.
-    pub inner_scale_m: f64,
-    /// Outer scale L2, m.
-    pub outer_scale_m: f64,
-    /// Screen grid spacing, m.
-    pub grid_spacing_m: f64,
-    /// Standard deviation of the static zenith excess path error, m.
-    pub static_zenith_error_m: f64,
-}
-
-/// Imaging, resolved (section 4.2.1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImagingSettings {
-    /// Image side, pixels.
-    pub pixels: usize,
-    /// Pixel size, rad.
-    pub pixel_size_rad: f64,
-    /// CLEAN box side, pixels.
-    pub clean_box: usize,
-    /// CLEAN loop gain.
-    pub loop_gain: f64,
-    /// CLEAN iteration limit.
-    pub max_iterations: usize,
-    /// Uniform (true) or natural weighting.
-    pub uniform: bool,
-    /// Image only the baselines with an orbiting antenna (figures 4-13, 4-16).
-    pub space_baselines_only: bool,
-}
-
-/// Everything a run needs, validated, in SI units.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Settings {
-    /// Observation start, UTC, as written (ISO 8601).
-    pub start_utc: String,
-    /// Length of the observation, whole seconds.
-    pub duration_s: u32,
-    /// Master seed.
-    pub seed: u64,
-    /// Target-calibrator separation, rad.
-    pub separation_rad: f64,
-    /// Position angle of the calibrator from the target, rad.
-    pub position_angle_rad: f64,
-    /// (RA, Dec) of the centre of the pair, rad.
-    pub pair_centre_rad: (f64, f64),
-    /// The target.
-    pub target: SourceSettings,
-    /// The calibrator.
-    pub calibrator: SourceSettings,
-    /// Band-edge sky frequency nu_0, Hz.
-    pub sky_frequency_hz: f64,
-    /// IF bandwidth, Hz.
-    pub bandwidth_hz: f64,
-    /// Number of frequency channels M.
-    pub channels: usize,
-    /// Coherence factor eta.
-    pub eta: f64,
-    /// The calibrator's band: its band-edge sky frequency, bandwidth and channels. Equal to
-    /// the target's in ordinary phase referencing; in multi-frequency phase referencing
-    /// (section 5.1) the calibrator is observed at its own frequency.
-    pub calibrator_band: CalibratorBand,
-    /// The switching schedule.
-    pub schedule: SwitchingSchedule,
-    /// Ground antenna codes, in stream order (ground first, then space).
-    pub ground_stations: Vec<String>,
-    /// Elevation limit of the ground antennas, rad.
-    pub elevation_limit_rad: f64,
-    /// Zenith SEFD of the ground antennas, Jy.
-    pub ground_sefd_zenith_jy: f64,
-    /// Zenith opacity at the observing frequency.
-    pub zenith_opacity: f64,
-    /// Orbiting antennas.
-    pub space: Vec<SpaceSettings>,
-    /// Troposphere.
-    pub troposphere: TroposphereSettings,
-    /// The ionosphere, or `None` when both its dynamic and static parts are off.
-    pub ionosphere: Option<stations::ionosphere::IonosphereParams>,
-    /// The per-pass geometric error sigmas (table 4-1).
-    pub geometric: stations::geometric_errors::GeometricErrorConfig,
-    /// Thermal noise on or off.
-    pub thermal_noise: bool,
-    /// Imaging.
-    pub imaging: ImagingSettings,
-    /// Bigradient phase referencing (section 5.1), or `None` for ordinary phase referencing.
-    pub bigradient: Option<BigradientSettings>,
-}
-
-/// Bigradient phase referencing (section 5.1; Doi et al. 2006): a faint secondary calibrator
-/// close to the target, observed in the target's slot every few cycles, phase-referenced to
-/// the calibrator; its long-term residual corrects the target (`calibrator::bigradient`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct BigradientSettings {
-    /// The secondary calibrator (a point source at its phase centre).
-    pub secondary: SourceSettings,
-    /// Its separation from the target, rad.
-    pub separation_rad: f64,
-    /// Every this many cycles the target's slot observes the secondary (at least 2).
-    pub every: u32,
-    /// Solution interval of the secondary's residual, s.
-    pub solution_interval_s: u32,
-    /// Smallest SNR of an accepted secondary solution.
-    pub min_snr: f64,
-    /// Per-axis standard deviation of the secondary's a priori position error, rad.
-    pub position_error_sigma_rad: f64,
-}
-
-/// The band the calibrator is observed in (section 5.1, multi-frequency phase referencing):
-/// each value `None` is the target's (read them through the [`Settings`] accessors, so that
-/// a change of the target's value carries over).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct CalibratorBand {
-    /// Band-edge sky frequency nu_0 of the calibrator, Hz.
-    pub sky_frequency_hz: Option<f64>,
-    /// IF bandwidth, Hz.
-    pub bandwidth_hz: Option<f64>,
-    /// Number of channels.
-    pub channels: Option<usize>,
-    /// Zenith SEFD of the ground antennas on the calibrator, Jy.
-    pub ground_sefd_zenith_jy: Option<f64>,
-    /// Zenith opacity at the calibrator's frequency.
-    pub zenith_opacity: Option<f64>,
-}
-
-impl Settings {
-    /// Band-edge sky frequency of the calibrator's band, Hz.
-    pub fn calibrator_sky_frequency_hz(&self) -> f64 {
-        self.calibrator_band
-            .sky_frequency_hz
-            .unwrap_or(self.sky_frequency_hz)
-    }
-
-    /// Bandwidth of the calibrator's band, Hz.
-    pub fn calibrator_bandwidth_hz(&self) -> f64 {
-        self.calibrator_band
-            .bandwidth_hz
-            .unwrap_or(self.bandwidth_hz)
-    }
-
-    /// Channels of the calibrator's band.
-    pub fn calibrator_channels(&self) -> usize {
-        self.calibrator_band.channels.unwrap_or(self.channels)
-    }
-
-    /// Zenith SEFD of the ground antennas on the calibrator, Jy.
-    pub fn calibrator_ground_sefd_zenith_jy(&self) -> f64 {
-        self.calibrator_band
-            .ground_sefd_zenith_jy
-            .unwrap_or(self.ground_sefd_zenith_jy)
-    }
-
-    /// Zenith opacity on the calibrator.
-    pub fn calibrator_zenith_opacity(&self) -> f64 {
-        self.calibrator_band
-            .zenith_opacity
-            .unwrap_or(self.zenith_opacity)
-    }
-
-    /// The sources in [`recordings::SourceRole::index`] order: target, calibrator and, in
-    /// bigradient runs, the secondary calibrator.
-    pub fn sources(&self) -> Vec<&SourceSettings> {
-        let mut v = vec![&self.target, &self.calibrator];
-        if let Some(b) = &self.bigradient {
-            v.push(&b.secondary);
-        }
-        v
-    }
-
-    /// Whether the calibrator is observed at another frequency than the target (section 5.1).
-    pub fn multi_frequency(&self) -> bool {
-        self.calibrator_sky_frequency_hz() != self.sky_frequency_hz
-    }
-
-    /// The ratio nu_target / nu_calibrator (band edges) by which the calibrator's connected
-    /// phases are scaled before the interpolation of eq 4-5; exactly 1 in ordinary phase
-    /// referencing.
-    pub fn frequency_ratio(&self) -> f64 {
-        if self.multi_frequency() {
-            self.sky_frequency_hz / self.calibrator_sky_frequency_hz()
-        } else {
-            1.0
-        }
-    }
-
-    /// Whether the calibrator's band differs from the target's in frequency, bandwidth or
-    /// channels (then the correlator forms its fringes in that band).
-    pub fn separate_calibrator_band(&self) -> bool {
-        self.multi_frequency()
-            || self.calibrator_bandwidth_hz() != self.bandwidth_hz
-            || self.calibrator_channels() != self.channels
-    }
-
-    /// Channel sky frequencies of the calibrator's band, Hz.
-    pub fn calibrator_channel_frequencies_hz(&self) -> Vec<f64> {
-        let (nu0, bw, m_total) = (
-            self.calibrator_sky_frequency_hz(),
-            self.calibrator_bandwidth_hz(),
-            self.calibrator_channels(),
-        );
-        (0..m_total)
-            .map(|m| nu0 + m as f64 / m_total as f64 * bw)
-            .collect()
-    }
-
-    /// Width of one channel of the calibrator's band, Hz.
-    pub fn calibrator_channel_width_hz(&self) -> f64 {
-        self.calibrator_bandwidth_hz() / self.calibrator_channels() as f64
-    }
-
-    /// Switch off every geometric error (station positions, EOP, calibrator position, OD):
-    /// for studies of the other components alone.
-    pub fn without_geometric_errors(&mut self) {
-        self.geometric = stations::geometric_errors::GeometricErrorConfig {
-            sigma_horizontal_m: 0.0,
-            sigma_vertical_m: 0.0,
-            sigma_celestial_pole_rad: 0.0,
-            sigma_polar_motion_rad: 0.0,
-            sigma_ut1_s: 0.0,
-            sigma_calibrator_rad: 0.0,
-            odda_m: 0.0,
-        };
-        for sp in &mut self.space {
-            sp.odda_m = 0.0;
-        }
-    }
-
-    /// Channel sky frequencies nu = nu_0 + (m / M) dnu (section 4.1.3).
-    pub fn channel_frequencies_hz(&self) -> Vec<f64> {
-        (0..self.channels)
-            .map(|m| self.sky_frequency_hz + m as f64 / self.channels as f64 * self.bandwidth_hz)
-            .collect()
-    }
-
-    /// Width of one channel, Hz.
-    pub fn channel_width_hz(&self) -> f64 {
-        self.bandwidth_hz / self.channels as f64
-    }
-}
+use pipeline::settings::{
+    BigradientSettings, CalibratorBand, ImagingSettings, Settings, SourceSettings, SpaceSettings,
+    TroposphereSettings,
+};
 
 /// Collects the first error per key while resolving.
 struct Resolver {
@@ -1213,290 +947,10 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         );
     }
 
-    // [troposphere]
-    let t = &raw.troposphere;
-    // The bounds of the troposphere model itself (stations::troposphere).
-    use stations::troposphere::{C_W_MAX, INNER_SCALE_CELLS};
-    if !(t.c_w > 0.0 && t.c_w <= C_W_MAX) {
-        r.fail(
-            "troposphere.c_w",
-            format!(
-                "{}: must be more than 0 and at most {C_W_MAX} (to leave the dynamic troposphere out, set troposphere.enabled = false)",
-                t.c_w
-            ),
-        );
-    }
-    let troposphere = TroposphereSettings {
-        enabled: t.enabled,
-        c_w: t.c_w,
-        scale_height_m: r.ranged(
-            "troposphere.scale_height",
-            &t.scale_height,
-            Length,
-            positive,
-            "must be positive",
-        ),
-        screen_height_m: r.ranged(
-            "troposphere.screen_height",
-            &t.screen_height,
-            Length,
-            positive,
-            "must be positive",
-        ),
-        wind_speed_m_s: r.ranged(
-            "troposphere.wind_speed",
-            &t.wind_speed,
-            Speed,
-            |v| (0.5..=200.0).contains(&v),
-            "must be from 0.5 to 200 m/s (the frozen screen must move past the antenna)",
-        ),
-        wind_toward_rad: r.quantity("troposphere.wind_toward", &t.wind_toward, Angle),
-        inner_scale_m: r.ranged(
-            "troposphere.inner_scale",
-            &t.inner_scale,
-            Length,
-            positive,
-            "must be positive",
-        ),
-        outer_scale_m: r.ranged(
-            "troposphere.outer_scale",
-            &t.outer_scale,
-            Length,
-            positive,
-            "must be positive",
-        ),
-        grid_spacing_m: r.ranged(
-            "troposphere.grid_spacing",
-            &t.grid_spacing,
-            Length,
-            |v| (0.5..=64.0).contains(&v),
-            "must be from 0.5 to 64 m",
-        ),
-        static_zenith_error_m: r.ranged(
-            "troposphere.static_zenith_error",
-            &t.static_zenith_error,
-            Length,
-            |v| (0.0..=10.0).contains(&v),
-            "must be from 0 to 10 m",
-        ),
-    };
-    if troposphere.grid_spacing_m.is_finite()
-        && troposphere.inner_scale_m.is_finite()
-        && troposphere.grid_spacing_m * INNER_SCALE_CELLS > troposphere.inner_scale_m
-        && !r.failed(&["troposphere.grid_spacing", "troposphere.inner_scale"])
-    {
-        r.fail(
-            "troposphere.grid_spacing",
-            format!(
-                "\"{}\" is too coarse for the inner scale {}: must be at most 1/{INNER_SCALE_CELLS} of it",
-                super::quantity::shown(&t.grid_spacing),
-                super::quantity::shown(&t.inner_scale)
-            ),
-        );
-    }
-    if troposphere.inner_scale_m >= troposphere.outer_scale_m
-        && !r.failed(&["troposphere.inner_scale", "troposphere.outer_scale"])
-    {
-        r.fail(
-            "troposphere.inner_scale",
-            format!(
-                "the inner scale {} must be smaller than the outer scale {}",
-                t.inner_scale, t.outer_scale
-            ),
-        );
-    }
-
-    // [ionosphere]
-    let io = &raw.ionosphere;
-    let c_i = match io.c_i.trim() {
-        "model" => None,
-        text => match text.parse::<f64>() {
-            Ok(v) if (0.0..=1e-2).contains(&v) => Some(v),
-            _ => {
-                r.fail(
-                    "ionosphere.c_i",
-                    format!("\"{text}\": give \"model\" or a number of TECU m^-5/6 from 0 to 1e-2"),
-                );
-                None
-            }
-        },
-    };
-    if !(0.0..=100.0).contains(&io.static_vtec_error_tecu) {
-        r.fail(
-            "ionosphere.static_vtec_error_tecu",
-            format!("{}: must be from 0 to 100 TECU", io.static_vtec_error_tecu),
-        );
-    }
-    let iono_params = stations::ionosphere::IonosphereParams {
-        screen_height_m: r.ranged(
-            "ionosphere.height",
-            &io.height,
-            Length,
-            |v| (50e3..=2000e3).contains(&v),
-            "must be from 50 to 2000 km",
-        ),
-        speed_m_s: r.ranged(
-            "ionosphere.speed",
-            &io.speed,
-            Speed,
-            |v| (1.0..=2000.0).contains(&v),
-            "must be from 1 to 2000 m/s",
-        ),
-        tid_wavelength_m: r.ranged(
-            "ionosphere.ms_tid_wavelength",
-            &io.ms_tid_wavelength,
-            Length,
-            positive,
-            "must be positive",
-        ),
-        grid_spacing_m: r.ranged(
-            "ionosphere.grid_spacing",
-            &io.grid_spacing,
-            Length,
-            |v| (50.0..=5000.0).contains(&v),
-            "must be from 50 m to 5 km",
-        ),
-        inner_scale_m: r.ranged(
-            "ionosphere.inner_scale",
-            &io.inner_scale,
-            Length,
-            positive,
-            "must be positive",
-        ),
-        static_vtec_sigma_tecu: io.static_vtec_error_tecu,
-        static_height_m: r.ranged(
-            "ionosphere.static_height",
-            &io.static_height,
-            Length,
-            |v| (50e3..=2000e3).contains(&v),
-            "must be from 50 to 2000 km",
-        ),
-        // With the dynamic part off, a zero C_i leaves only the static term.
-        fixed_c_i_tecu: if io.enabled { c_i } else { Some(0.0) },
-        ..stations::ionosphere::IonosphereParams::paper_default()
-    };
-    if iono_params.grid_spacing_m.is_finite()
-        && iono_params.inner_scale_m.is_finite()
-        && iono_params.grid_spacing_m * INNER_SCALE_CELLS > iono_params.inner_scale_m
-        && !r.failed(&["ionosphere.grid_spacing", "ionosphere.inner_scale"])
-    {
-        r.fail(
-            "ionosphere.grid_spacing",
-            format!("must be at most 1/{INNER_SCALE_CELLS} of the inner scale"),
-        );
-    }
-    let ionosphere = (io.enabled || io.static_vtec_error_tecu > 0.0).then_some(iono_params);
-
-    // [geometric]
-    let ge = &raw.geometric;
-    let small = |v: f64| (0.0..1.0).contains(&v);
-    let mas = |v: f64| (0.0..=1e3 * stations::geometric_errors::RAD_PER_MAS).contains(&v);
-    let geometric = stations::geometric_errors::GeometricErrorConfig {
-        sigma_horizontal_m: r.ranged(
-            "geometric.station_position_horizontal",
-            &ge.station_position_horizontal,
-            Length,
-            small,
-            "must be from 0 to 1 m",
-        ),
-        sigma_vertical_m: r.ranged(
-            "geometric.station_position_vertical",
-            &ge.station_position_vertical,
-            Length,
-            small,
-            "must be from 0 to 1 m",
-        ),
-        sigma_celestial_pole_rad: r.ranged(
-            "geometric.celestial_pole",
-            &ge.celestial_pole,
-            Angle,
-            mas,
-            "must be from 0 to 1000 mas",
-        ),
-        sigma_polar_motion_rad: r.ranged(
-            "geometric.polar_motion",
-            &ge.polar_motion,
-            Angle,
-            mas,
-            "must be from 0 to 1000 mas",
-        ),
-        sigma_ut1_s: r.ranged(
-            "geometric.ut1",
-            &ge.ut1,
-            Time,
-            |v| (0.0..=1.0).contains(&v),
-            "must be from 0 to 1 s",
-        ),
-        sigma_calibrator_rad: r.ranged(
-            "geometric.calibrator_position",
-            &ge.calibrator_position,
-            Angle,
-            mas,
-            "must be from 0 to 1000 mas",
-        ),
-        odda_m: 0.0,
-    };
-
-    // [imaging]
-    let im = &raw.imaging;
-    if !(im.pixels >= 16 && im.pixels <= 8192 && (im.pixels as u64).is_power_of_two()) {
-        r.fail(
-            "imaging.pixels",
-            format!("{}: must be a power of two from 16 to 8192", im.pixels),
-        );
-    }
-    let pixels_ok = !r.failed(&["imaging.pixels"]);
-    if !(im.clean_box >= 1 && (im.clean_box <= im.pixels / 2 || !pixels_ok)) {
-        r.fail(
-            "imaging.clean_box",
-            format!(
-                "{}: must be from 1 to half the image ({} pixels)",
-                im.clean_box,
-                im.pixels / 2
-            ),
-        );
-    }
-    if !(im.loop_gain > 0.0 && im.loop_gain <= 1.0) {
-        r.fail(
-            "imaging.loop_gain",
-            format!("{}: must be in (0, 1]", im.loop_gain),
-        );
-    }
-    if !(0..=10_000_000).contains(&im.max_iterations) {
-        r.fail(
-            "imaging.max_iterations",
-            format!("{}: must be 0 to 10000000", im.max_iterations),
-        );
-    }
-    let uniform = match im.weighting.as_str() {
-        "uniform" => true,
-        "natural" => false,
-        other => {
-            r.fail(
-                "imaging.weighting",
-                format!("\"{other}\": must be \"uniform\" or \"natural\""),
-            );
-            true
-        }
-    };
-    let space_baselines_only = match im.baselines.as_str() {
-        "all" => false,
-        "space" => true,
-        other => {
-            r.fail(
-                "imaging.baselines",
-                format!("\"{other}\": must be \"all\" or \"space\""),
-            );
-            false
-        }
-    };
-    let pixel_size_rad = r.ranged(
-        "imaging.pixel_size",
-        &im.pixel_size,
-        Angle,
-        positive,
-        "must be positive",
-    );
+    let troposphere = troposphere_section(&mut r, &raw.troposphere);
+    let ionosphere = ionosphere_section(&mut r, &raw.ionosphere);
+    let geometric = geometric_section(&mut r, &raw.geometric);
+    let imaging = imaging_section(&mut r, &raw.imaging);
 
     if !r.errors.is_empty() {
         return Err(r.errors);
@@ -1578,16 +1032,326 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         ionosphere,
         geometric,
         thermal_noise: raw.noise.thermal,
-        imaging: ImagingSettings {
-            pixels: im.pixels as usize,
-            pixel_size_rad,
-            clean_box: im.clean_box as usize,
-            loop_gain: im.loop_gain,
-            max_iterations: im.max_iterations as usize,
-            uniform,
-            space_baselines_only,
-        },
+        imaging,
     })
+}
+
+/// `[troposphere]`, resolved: the dynamic screen (with the bounds of the stations crate's
+/// model) and the static zenith error, each bad value reported by its key.
+fn troposphere_section(r: &mut Resolver, t: &RawTroposphere) -> TroposphereSettings {
+    use Dimension::*;
+    let positive = |v: f64| v > 0.0;
+    // The bounds of the troposphere model itself (stations::troposphere).
+    use stations::troposphere::{C_W_MAX, INNER_SCALE_CELLS};
+    if !(t.c_w > 0.0 && t.c_w <= C_W_MAX) {
+        r.fail(
+            "troposphere.c_w",
+            format!(
+                "{}: must be more than 0 and at most {C_W_MAX} (to leave the dynamic troposphere out, set troposphere.enabled = false)",
+                t.c_w
+            ),
+        );
+    }
+    let screen = TroposphereParams {
+        c_w: t.c_w,
+        scale_height_m: r.ranged(
+            "troposphere.scale_height",
+            &t.scale_height,
+            Length,
+            positive,
+            "must be positive",
+        ),
+        screen_height_m: r.ranged(
+            "troposphere.screen_height",
+            &t.screen_height,
+            Length,
+            positive,
+            "must be positive",
+        ),
+        wind_speed_m_s: r.ranged(
+            "troposphere.wind_speed",
+            &t.wind_speed,
+            Speed,
+            |v| (0.5..=200.0).contains(&v),
+            "must be from 0.5 to 200 m/s (the frozen screen must move past the antenna)",
+        ),
+        wind_toward_azimuth_rad: r.quantity("troposphere.wind_toward", &t.wind_toward, Angle),
+        inner_scale_m: r.ranged(
+            "troposphere.inner_scale",
+            &t.inner_scale,
+            Length,
+            positive,
+            "must be positive",
+        ),
+        outer_scale_m: r.ranged(
+            "troposphere.outer_scale",
+            &t.outer_scale,
+            Length,
+            positive,
+            "must be positive",
+        ),
+        grid_spacing_m: r.ranged(
+            "troposphere.grid_spacing",
+            &t.grid_spacing,
+            Length,
+            |v| (0.5..=64.0).contains(&v),
+            "must be from 0.5 to 64 m",
+        ),
+    };
+    let troposphere = TroposphereSettings {
+        enabled: t.enabled,
+        screen,
+        static_zenith_error_m: r.ranged(
+            "troposphere.static_zenith_error",
+            &t.static_zenith_error,
+            Length,
+            |v| (0.0..=10.0).contains(&v),
+            "must be from 0 to 10 m",
+        ),
+    };
+    if troposphere.screen.grid_spacing_m.is_finite()
+        && troposphere.screen.inner_scale_m.is_finite()
+        && troposphere.screen.grid_spacing_m * INNER_SCALE_CELLS > troposphere.screen.inner_scale_m
+        && !r.failed(&["troposphere.grid_spacing", "troposphere.inner_scale"])
+    {
+        r.fail(
+            "troposphere.grid_spacing",
+            format!(
+                "\"{}\" is too coarse for the inner scale {}: must be at most 1/{INNER_SCALE_CELLS} of it",
+                super::quantity::shown(&t.grid_spacing),
+                super::quantity::shown(&t.inner_scale)
+            ),
+        );
+    }
+    if troposphere.screen.inner_scale_m >= troposphere.screen.outer_scale_m
+        && !r.failed(&["troposphere.inner_scale", "troposphere.outer_scale"])
+    {
+        r.fail(
+            "troposphere.inner_scale",
+            format!(
+                "the inner scale {} must be smaller than the outer scale {}",
+                t.inner_scale, t.outer_scale
+            ),
+        );
+    }
+    troposphere
+}
+
+/// `[ionosphere]`, resolved: `None` when both its dynamic and static parts are off (every
+/// key is checked either way).
+fn ionosphere_section(
+    r: &mut Resolver,
+    io: &RawIonosphere,
+) -> Option<stations::ionosphere::IonosphereParams> {
+    use Dimension::*;
+    use stations::troposphere::INNER_SCALE_CELLS;
+    let positive = |v: f64| v > 0.0;
+    let c_i = match io.c_i.trim() {
+        "model" => None,
+        text => match text.parse::<f64>() {
+            Ok(v) if (0.0..=1e-2).contains(&v) => Some(v),
+            _ => {
+                r.fail(
+                    "ionosphere.c_i",
+                    format!("\"{text}\": give \"model\" or a number of TECU m^-5/6 from 0 to 1e-2"),
+                );
+                None
+            }
+        },
+    };
+    if !(0.0..=100.0).contains(&io.static_vtec_error_tecu) {
+        r.fail(
+            "ionosphere.static_vtec_error_tecu",
+            format!("{}: must be from 0 to 100 TECU", io.static_vtec_error_tecu),
+        );
+    }
+    let iono_params = stations::ionosphere::IonosphereParams {
+        screen_height_m: r.ranged(
+            "ionosphere.height",
+            &io.height,
+            Length,
+            |v| (50e3..=2000e3).contains(&v),
+            "must be from 50 to 2000 km",
+        ),
+        speed_m_s: r.ranged(
+            "ionosphere.speed",
+            &io.speed,
+            Speed,
+            |v| (1.0..=2000.0).contains(&v),
+            "must be from 1 to 2000 m/s",
+        ),
+        tid_wavelength_m: r.ranged(
+            "ionosphere.ms_tid_wavelength",
+            &io.ms_tid_wavelength,
+            Length,
+            positive,
+            "must be positive",
+        ),
+        grid_spacing_m: r.ranged(
+            "ionosphere.grid_spacing",
+            &io.grid_spacing,
+            Length,
+            |v| (50.0..=5000.0).contains(&v),
+            "must be from 50 m to 5 km",
+        ),
+        inner_scale_m: r.ranged(
+            "ionosphere.inner_scale",
+            &io.inner_scale,
+            Length,
+            positive,
+            "must be positive",
+        ),
+        static_vtec_sigma_tecu: io.static_vtec_error_tecu,
+        static_height_m: r.ranged(
+            "ionosphere.static_height",
+            &io.static_height,
+            Length,
+            |v| (50e3..=2000e3).contains(&v),
+            "must be from 50 to 2000 km",
+        ),
+        // With the dynamic part off, a zero C_i leaves only the static term.
+        fixed_c_i_tecu: if io.enabled { c_i } else { Some(0.0) },
+        ..stations::ionosphere::IonosphereParams::paper_default()
+    };
+    if iono_params.grid_spacing_m.is_finite()
+        && iono_params.inner_scale_m.is_finite()
+        && iono_params.grid_spacing_m * INNER_SCALE_CELLS > iono_params.inner_scale_m
+        && !r.failed(&["ionosphere.grid_spacing", "ionosphere.inner_scale"])
+    {
+        r.fail(
+            "ionosphere.grid_spacing",
+            format!("must be at most 1/{INNER_SCALE_CELLS} of the inner scale"),
+        );
+    }
+    (io.enabled || io.static_vtec_error_tecu > 0.0).then_some(iono_params)
+}
+
+/// `[geometric]`, resolved: the per-pass error sigmas of table 4-1.
+fn geometric_section(
+    r: &mut Resolver,
+    ge: &RawGeometric,
+) -> stations::geometric_errors::GeometricErrorConfig {
+    use Dimension::*;
+    let small = |v: f64| (0.0..1.0).contains(&v);
+    let mas = |v: f64| (0.0..=1e3 * stations::geometric_errors::RAD_PER_MAS).contains(&v);
+    stations::geometric_errors::GeometricErrorConfig {
+        sigma_horizontal_m: r.ranged(
+            "geometric.station_position_horizontal",
+            &ge.station_position_horizontal,
+            Length,
+            small,
+            "must be from 0 to 1 m",
+        ),
+        sigma_vertical_m: r.ranged(
+            "geometric.station_position_vertical",
+            &ge.station_position_vertical,
+            Length,
+            small,
+            "must be from 0 to 1 m",
+        ),
+        sigma_celestial_pole_rad: r.ranged(
+            "geometric.celestial_pole",
+            &ge.celestial_pole,
+            Angle,
+            mas,
+            "must be from 0 to 1000 mas",
+        ),
+        sigma_polar_motion_rad: r.ranged(
+            "geometric.polar_motion",
+            &ge.polar_motion,
+            Angle,
+            mas,
+            "must be from 0 to 1000 mas",
+        ),
+        sigma_ut1_s: r.ranged(
+            "geometric.ut1",
+            &ge.ut1,
+            Time,
+            |v| (0.0..=1.0).contains(&v),
+            "must be from 0 to 1 s",
+        ),
+        sigma_calibrator_rad: r.ranged(
+            "geometric.calibrator_position",
+            &ge.calibrator_position,
+            Angle,
+            mas,
+            "must be from 0 to 1000 mas",
+        ),
+        odda_m: 0.0,
+    }
+}
+
+/// `[imaging]`, resolved (section 4.2.1).
+fn imaging_section(r: &mut Resolver, im: &RawImaging) -> ImagingSettings {
+    use Dimension::*;
+    let positive = |v: f64| v > 0.0;
+    if !(im.pixels >= 16 && im.pixels <= 8192 && (im.pixels as u64).is_power_of_two()) {
+        r.fail(
+            "imaging.pixels",
+            format!("{}: must be a power of two from 16 to 8192", im.pixels),
+        );
+    }
+    let pixels_ok = !r.failed(&["imaging.pixels"]);
+    if !(im.clean_box >= 1 && (im.clean_box <= im.pixels / 2 || !pixels_ok)) {
+        r.fail(
+            "imaging.clean_box",
+            format!(
+                "{}: must be from 1 to half the image ({} pixels)",
+                im.clean_box,
+                im.pixels / 2
+            ),
+        );
+    }
+    if !(im.loop_gain > 0.0 && im.loop_gain <= 1.0) {
+        r.fail(
+            "imaging.loop_gain",
+            format!("{}: must be in (0, 1]", im.loop_gain),
+        );
+    }
+    if !(0..=10_000_000).contains(&im.max_iterations) {
+        r.fail(
+            "imaging.max_iterations",
+            format!("{}: must be 0 to 10000000", im.max_iterations),
+        );
+    }
+    let uniform = match im.weighting.as_str() {
+        "uniform" => true,
+        "natural" => false,
+        other => {
+            r.fail(
+                "imaging.weighting",
+                format!("\"{other}\": must be \"uniform\" or \"natural\""),
+            );
+            true
+        }
+    };
+    let space_baselines_only = match im.baselines.as_str() {
+        "all" => false,
+        "space" => true,
+        other => {
+            r.fail(
+                "imaging.baselines",
+                format!("\"{other}\": must be \"all\" or \"space\""),
+            );
+            false
+        }
+    };
+    let pixel_size_rad = r.ranged(
+        "imaging.pixel_size",
+        &im.pixel_size,
+        Angle,
+        positive,
+        "must be positive",
+    );
+    ImagingSettings {
+        pixels: im.pixels as usize,
+        pixel_size_rad,
+        clean_box: im.clean_box as usize,
+        loop_gain: im.loop_gain,
+        max_iterations: im.max_iterations as usize,
+        uniform,
+        space_baselines_only,
+    }
 }
 
 #[cfg(test)]
