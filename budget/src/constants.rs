@@ -1,6 +1,7 @@
 //! Physical constants and unit conversions (SI).
 
-/// Speed of light in vacuum, m/s.
+/// Speed of light in vacuum, m/s (the value of `recordings::SPEED_OF_LIGHT_M_S`; the budget
+/// does not depend on the stream contract).
 pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 /// Boltzmann's constant, J/K (eq 3-17).
 pub const BOLTZMANN: f64 = 1.380_649e-23;

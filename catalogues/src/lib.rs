@@ -57,5 +57,6 @@ pub const RFC_2015A: &str = include_str!("../data/rfc_2015a_cat.key");
 /// The name the built-in catalogue is reported under.
 pub const RFC_2015A_NAME: &str = "built-in rfc_2015a_cat.key";
 
-/// Speed of light in vacuum, m/s (eq 5-1's c).
+/// Speed of light in vacuum, m/s (eq 5-1's c; the value of `recordings::SPEED_OF_LIGHT_M_S`,
+/// this crate does not depend on the stream contract).
 pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;

@@ -37,8 +37,8 @@ pub use model::{Component, SourceModel};
 use noise::BaselineNoise;
 use recordings::{Complex, Flags, Fringe, Pointing, SourceRole, StationSample};
 
-/// Speed of light, m/s.
-pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
+/// Speed of light, m/s (the stream contract's).
+pub use recordings::SPEED_OF_LIGHT_M_S;
 
 /// A source as the correlator sees it: its phase centre and its brightness.
 #[derive(Clone, Debug, PartialEq)]

@@ -57,8 +57,8 @@ use num_complex::Complex32;
 /// WGS84 equatorial radius, m.
 pub const WGS84_EQUATORIAL_RADIUS_M: f64 = 6_378_137.0;
 
-/// Speed of light, m/s.
-pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
+/// Speed of light, m/s (the stream contract's).
+pub use recordings::SPEED_OF_LIGHT_M_S;
 
 /// The six classical orbital elements written to `ORBPARM` (AIPS memo 114 order).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -34,8 +34,8 @@ pub mod wire;
 
 pub use flags::Flags;
 pub use messages::{
-    CalSolution, CalibratedFringe, DelayErrors, Fringe, KAPPA, LineOfSight, Pointing, SourceRole,
-    StationSample,
+    CalSolution, CalibratedFringe, DelayErrors, Fringe, KAPPA, LineOfSight, Pointing,
+    SPEED_OF_LIGHT_M_S, SourceRole, StationSample,
 };
 pub use run_header::{RunHeader, SourceInfo, StaticDraw, StationInfo, StationKind};
 pub use schedule::{FringeFinderBlocks, LargeAngleSlew, ScheduleTime, SwitchingSchedule};

@@ -149,6 +149,11 @@ pub struct DelayErrors {
 /// kappa of eq 4-1, m^3 s^-2.
 pub const KAPPA: f64 = 40.3;
 
+/// The speed of light in vacuum, m/s: the one value of the workspace's crates that share the
+/// stream contract (stations, correlator, exchange and the root package use it from here),
+/// dividing a path into a delay (eqs 3-5, 3-8) and a frequency into a wavelength.
+pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
+
 impl DelayErrors {
     /// The line-of-sight TEC error, electrons m^-2 (TEC_err of eq 4-1).
     pub fn tec(&self) -> f64 {
@@ -157,7 +162,7 @@ impl DelayErrors {
 
     /// The dispersive delay at frequency `nu_hz`, tau_err2 = -kappa TEC_err / (c nu^2) (eq 4-1).
     pub fn dispersive_s(&self, nu_hz: f64) -> f64 {
-        -KAPPA * self.tec() / (299_792_458.0 * nu_hz * nu_hz)
+        -KAPPA * self.tec() / (SPEED_OF_LIGHT_M_S * nu_hz * nu_hz)
     }
 
     /// The non-dispersive total, tau_err1 of eq 4-2.

@@ -33,14 +33,13 @@
 //!   frame, differing from the apparent one by up to ~20.5 arcsec (annual aberration).
 
 use nalgebra::{Matrix3, Vector3};
+use recordings::SPEED_OF_LIGHT_M_S;
 
 use crate::time::{JulianDate, ObservingEpoch, TimeError, TimeScales};
 use crate::vlba::GroundStation;
 
 /// Earth equatorial radius used for the limb (m), WGS84 / IERS.
 pub const EARTH_RADIUS_M: f64 = 6_378_137.0;
-/// Speed of light (m/s).
-pub const SPEED_OF_LIGHT_M_PER_S: f64 = 299_792_458.0;
 /// Astronomical unit (m), IAU 2012.
 pub const AU_M: f64 = 149_597_870_700.0;
 /// Earth rotation rate (rad per SI second of UT1): 2 pi 1.00273781191135448 / 86400 (ERA rate).
@@ -260,7 +259,7 @@ impl EarthFrame {
         let helio = (self.earth_helio_pos_m + obs_pos_m) / AU_M;
         let em = helio.norm();
         let eh = helio / em;
-        let v = (self.earth_bary_vel_m_per_s + obs_vel_m_per_s) / SPEED_OF_LIGHT_M_PER_S;
+        let v = (self.earth_bary_vel_m_per_s + obs_vel_m_per_s) / SPEED_OF_LIGHT_M_S;
         let bm1 = (1.0 - v.norm_squared()).sqrt();
         let p = [source_unit.x, source_unit.y, source_unit.z];
         let deflected = sofars::astro::ldsun(p, [eh.x, eh.y, eh.z], em);

@@ -68,7 +68,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::eop::{EopOffsets, RAD_PER_ARCSEC};
-use crate::frames::{FrameError, FrameGrid, SPEED_OF_LIGHT_M_PER_S};
+use recordings::SPEED_OF_LIGHT_M_S;
+
+use crate::frames::{FrameError, FrameGrid};
 use crate::orbit::{KeplerOrbit, OrbitError};
 use crate::time::ObservingEpoch;
 use crate::vlba::GroundStation;
@@ -255,7 +257,7 @@ impl CalibratorPositionError {
 /// `offset_gcrs_m = r_apriori - r_true` (so a priori = true + offset).
 #[must_use]
 pub fn ground_position_delay_s(offset_gcrs_m: &Vector3<f64>, s: &Vector3<f64>) -> f64 {
-    offset_gcrs_m.dot(s) / SPEED_OF_LIGHT_M_PER_S
+    offset_gcrs_m.dot(s) / SPEED_OF_LIGHT_M_S
 }
 
 /// Delay error (s) of an a priori source direction: `-r . (s_true - s_apriori) / c`, where
@@ -266,7 +268,7 @@ pub fn source_direction_delay_s(
     s_true: &Vector3<f64>,
     s_apriori: &Vector3<f64>,
 ) -> f64 {
-    -r_gcrs_m.dot(&(s_true - s_apriori)) / SPEED_OF_LIGHT_M_PER_S
+    -r_gcrs_m.dot(&(s_true - s_apriori)) / SPEED_OF_LIGHT_M_S
 }
 
 /// The OD displacement model of section 4.1.2 (see the module docs for the function).

@@ -5,8 +5,9 @@
 use std::f64::consts::PI;
 
 use nalgebra::Vector3;
+use recordings::SPEED_OF_LIGHT_M_S;
 use stations::eop::EopOffsets;
-use stations::frames::{EARTH_ROTATION_RATE_RAD_PER_S, SPEED_OF_LIGHT_M_PER_S, source_unit_vector};
+use stations::frames::{EARTH_ROTATION_RATE_RAD_PER_S, source_unit_vector};
 use stations::geometric_errors::{
     CalibratorPositionError, EopErrorDraw, GeometricErrorConfig, GeometricErrors, OdErrorModel,
     OrbitFrame, RAD_PER_MAS, StationPositionError, ground_position_delay_s,
@@ -17,7 +18,7 @@ use stations::time::ObservingEpoch;
 use stations::vlba::GroundStation;
 
 const START: &str = "2007-01-01T23:00:00 UTC";
-const C: f64 = SPEED_OF_LIGHT_M_PER_S;
+const C: f64 = SPEED_OF_LIGHT_M_S;
 const DEG: f64 = PI / 180.0;
 /// Table 3-1's conditions: 43 GHz, 2 deg separation, 25000-km baseline.
 const NU_HZ: f64 = 43e9;

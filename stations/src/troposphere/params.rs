@@ -2,8 +2,8 @@
 
 use thiserror::Error;
 
-/// Speed of light in vacuum (m/s), dividing path into delay (eq 3-5).
-pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
+/// Speed of light in vacuum (m/s), dividing path into delay (eq 3-5): the stream contract's.
+pub use recordings::SPEED_OF_LIGHT_M_S;
 
 /// Errors of the tropospheric model, carrying the offending numbers.
 /// Largest modified structure coefficient `C_w` the model takes (section 4.1.1: 1 is a good
