@@ -414,7 +414,9 @@ impl Calibrator {
                 state.connected.retain(|&k, _| k > n);
             }
         }
-        ready.sort_by_key(|(f, _)| (f.t_s, f.baseline));
+        // (t, baseline) is unique among a step's target fringes: an unstable sort orders them
+        // the same way without moving the large elements through a merge buffer.
+        ready.sort_unstable_by_key(|(f, _)| (f.t_s, f.baseline));
         let referenced = ready
             .into_iter()
             .map(|(f, line)| (f.source, calibrated(f, line)))

@@ -26,11 +26,54 @@ const SPLIT_CELLS: f64 = 64.0;
 const MARGIN_OVER_KS: f64 = 8.0;
 /// Smallest patch width in cells.
 const MIN_NY: usize = 16;
-/// Largest total number of high-band cells.
-const MAX_CELLS: u64 = 400_000_000;
+/// Most grid cells a screen may hold in memory at once (its low band and the high-band patches
+/// held together): 400 M cells, ~3.2 GB of complex f32 planes.
+const MAX_HELD_CELLS: u64 = 400_000_000;
+/// Most grid cells drawn for one screen evaluated at its plan (each cell's noise is drawn and
+/// transformed, whether kept or not): 20 G cells, some minutes of one core. A 30-day
+/// observation's ionosphere draws ~0.6 G.
+const MAX_DRAWN_CELLS: u64 = 20_000_000_000;
 
 /// Patch x origin and its clusters (y_lo, y_hi, ny).
 type SegmentLayout = (f64, Vec<(f64, f64, usize)>);
+
+/// How many grid cells a laid-out screen has: those of its low band and of each segment's
+/// high-band patches (saturating).
+#[derive(Debug, Clone, Default)]
+struct CellCount {
+    low: u64,
+    per_segment: Vec<u64>,
+}
+
+impl CellCount {
+    /// Every cell: what a screen kept whole holds, and what any screen draws.
+    fn all(&self) -> u64 {
+        self.per_segment
+            .iter()
+            .fold(self.low, |sum, &c| sum.saturating_add(c))
+    }
+
+    /// The most held at once when the screen is evaluated at its plan and dropped as it goes:
+    /// the low band and two consecutive segments.
+    fn two_segments(&self) -> u64 {
+        let pair = self
+            .per_segment
+            .windows(2)
+            .map(|w| w[0].saturating_add(w[1]))
+            .chain(self.per_segment.first().copied())
+            .max()
+            .unwrap_or(0);
+        self.low.saturating_add(pair)
+    }
+
+    /// `Err(TooLarge)` if `cells` exceeds `limit`.
+    fn check(cells: u64, limit: u64) -> Result<(), TroposphereError> {
+        if cells > limit {
+            return Err(TroposphereError::TooLarge { cells, limit });
+        }
+        Ok(())
+    }
+}
 /// A planned point in the screen frame: along-wind x, cross-wind y (m), index in the plan.
 type ScreenPoint = (f64, f64, usize);
 
@@ -217,7 +260,8 @@ impl TroposphereScreen {
         plan: &PiercePlan,
         seed: u64,
     ) -> Result<Self, TroposphereError> {
-        let (mut screen, _) = Self::lay_out(params, plan)?;
+        let (mut screen, _, cells) = Self::lay_out(params, plan)?;
+        CellCount::check(cells.all(), MAX_HELD_CELLS)?;
         let n_patches = screen.segments.iter().map(|s| s.patches.len()).sum();
         let keep = vec![Keep::All; n_patches];
         screen.draw(spectrum, seed, Keep::All, &keep, |_, _| {});
@@ -237,7 +281,9 @@ impl TroposphereScreen {
         plan: &PiercePlan,
         seed: u64,
     ) -> Result<Vec<f64>, TroposphereError> {
-        let (mut screen, pts) = Self::lay_out(params, plan)?;
+        let (mut screen, pts, cells) = Self::lay_out(params, plan)?;
+        CellCount::check(cells.two_segments(), MAX_HELD_CELLS)?;
+        CellCount::check(cells.all(), MAX_DRAWN_CELLS)?;
         // Global index (in drawing order) of the first patch of each segment.
         let mut first = Vec::with_capacity(screen.segments.len());
         let mut n_patches = 0;
@@ -292,12 +338,13 @@ impl TroposphereScreen {
         Ok(out)
     }
 
-    /// The screen's geometry for `plan` (segments, patch and low-grid sizes, no values yet) and
-    /// the planned points in the screen frame `(x, y, index in the plan)`, sorted along the wind.
+    /// The screen's geometry for `plan` (segments, patch and low-grid sizes, no values yet),
+    /// the planned points in the screen frame `(x, y, index in the plan)`, sorted along the
+    /// wind, and its cell count (which the caller checks against what it will hold).
     fn lay_out(
         params: &TroposphereParams,
         plan: &PiercePlan,
-    ) -> Result<(Self, Vec<ScreenPoint>), TroposphereError> {
+    ) -> Result<(Self, Vec<ScreenPoint>, CellCount), TroposphereError> {
         params.validate()?;
         if plan.is_empty() {
             return Err(TroposphereError::EmptyPlan);
@@ -377,7 +424,7 @@ impl TroposphereScreen {
 
         // Clusters of cross-wind positions per segment.
         let mut layout: Vec<SegmentLayout> = Vec::with_capacity(n_seg);
-        let mut total_cells: u64 = 0;
+        let mut cells = CellCount::default();
         let mut ys: Vec<f64> = Vec::new();
         for k in 0..n_seg {
             let a = screen.x0 + k as f64 * pitch_m;
@@ -398,6 +445,7 @@ impl TroposphereScreen {
                 clusters.push((0.0, 0.0));
             }
             let mut cl = Vec::with_capacity(clusters.len());
+            let mut segment_cells: u64 = 0;
             for (ylo, yhi) in clusters {
                 let need = ((yhi - ylo + margin_m) / dx).ceil().max(1.0);
                 let ny = if need > 1e9 {
@@ -405,10 +453,11 @@ impl TroposphereScreen {
                 } else {
                     fast_size(need as usize).max(MIN_NY)
                 };
-                total_cells =
-                    total_cells.saturating_add((ny as u64).saturating_mul(PATCH_NX as u64));
+                segment_cells =
+                    segment_cells.saturating_add((ny as u64).saturating_mul(PATCH_NX as u64));
                 cl.push((ylo, yhi, ny));
             }
+            cells.per_segment.push(segment_cells);
             layout.push((a - margin_m / 2.0, cl));
         }
         // Low band grid: the whole planned region plus LOW_MARGIN_OVER_L2 outer scales each way.
@@ -429,13 +478,7 @@ impl TroposphereScreen {
         };
         let low_nx = cells_for(screen.x_max - screen.x_min + fade_m + pitch_m);
         let low_ny = cells_for(y_max - y_min);
-        total_cells = total_cells.saturating_add((low_nx as u64).saturating_mul(low_ny as u64));
-        if total_cells > MAX_CELLS {
-            return Err(TroposphereError::TooLarge {
-                cells: total_cells,
-                limit: MAX_CELLS,
-            });
-        }
+        cells.low = (low_nx as u64).saturating_mul(low_ny as u64);
         screen.low = LowGrid {
             x_origin: screen.x_min - fade_m - 0.5 * low_margin,
             y_origin: 0.5 * (y_min + y_max) - 0.5 * low_ny as f64 * step,
@@ -460,7 +503,7 @@ impl TroposphereScreen {
                     .collect(),
             })
             .collect();
-        Ok((screen, pts))
+        Ok((screen, pts, cells))
     }
 
     /// Draw the field of a laid-out screen from `seed`, keeping the rows `low` of the low grid
@@ -1206,6 +1249,49 @@ mod tests {
                 "point {i}"
             );
         }
+    }
+
+    /// A 30-day track through an ionosphere-like screen (300 km, 100 m/s, 200-m cells, the
+    /// paper's 76.8-km inner scale): whole, it is more cells than a screen may hold, so only a
+    /// screen evaluated at its plan and dropped segment by segment can be made, and that one
+    /// holds the low band and two segments, a small part of what it draws.
+    #[test]
+    fn a_thirty_day_plan_is_held_two_segments_at_a_time() {
+        let p = TroposphereParams {
+            c_w: 1.0,
+            scale_height_m: 1.0,
+            screen_height_m: 300e3,
+            inner_scale_m: 76.8e3,
+            outer_scale_m: 76.8e3,
+            wind_speed_m_s: 100.0,
+            wind_toward_azimuth_rad: 1.0,
+            grid_spacing_m: 200.0,
+        };
+        let mut plan = PiercePlan::new();
+        let days = 30.0;
+        for i in 0..(days * 86_400.0 / 30.0) as usize {
+            let t = 30.0 * i as f64;
+            let turn = 2.0 * PI * t / 86_164.0;
+            plan.push_line_of_sight(t, turn, 0.9 + 0.3 * turn.sin());
+            plan.push_line_of_sight(t, turn + 0.03, 0.92 + 0.3 * turn.sin());
+        }
+        let (screen, pts, cells) = TroposphereScreen::lay_out(&p, &plan).expect("laid out");
+        assert_eq!(pts.len(), plan.len());
+        let wind_m = days * 86_400.0 * p.wind_speed_m_s;
+        assert!(screen.segments.len() >= (wind_m / screen.pitch_m) as usize);
+        assert!(
+            cells.all() > MAX_HELD_CELLS,
+            "{} cells in all: the whole screen would be refused",
+            cells.all()
+        );
+        assert!(cells.all() <= MAX_DRAWN_CELLS);
+        let held = cells.two_segments();
+        assert!(held <= MAX_HELD_CELLS, "{held} cells held at once");
+        assert!(held < cells.all() / 10, "{held} of {}", cells.all());
+        assert!(
+            CellCount::check(cells.all(), MAX_HELD_CELLS).is_err(),
+            "generate_with_spectrum refuses it"
+        );
     }
 
     /// Mean and variance of the fast normal variates, and the table against the exact quantile.
