@@ -336,7 +336,8 @@ pub fn write_target(out: &Path, r: &TargetReport) -> Result<()> {
     }
     let path = out.join("candidates.csv");
     std::fs::write(&path, csv).with_context(|| format!("writing {}", path.display()))?;
-    crate::sky_plots::around_target(&out.join("sky_target.png"), r)
+    let png = out.join("sky_target.png");
+    crate::sky_plots::around_target(&png, r).with_context(|| format!("writing {}", png.display()))
 }
 
 /// The Monte Carlo question (one row of table 5-1).

@@ -473,15 +473,25 @@ pub fn write_results_with(
 
 /// Write summary.json, config.toml and the plots of a run into `dir`.
 pub fn write_results(dir: &Path, s: &Settings, r: &RunResult) -> Result<()> {
-    plots::fringe_phases(&dir.join("fringe_phases.png"), s, r)?;
-    plots::clean_image(&dir.join("clean_image.png"), s, r)?;
-    plots::uv_coverage(&dir.join("uv_coverage.png"), s, r)?;
+    type Plot = fn(&Path, &Settings, &RunResult) -> Result<()>;
+    let mut plots: Vec<(&str, Plot)> = vec![
+        ("fringe_phases.png", plots::fringe_phases),
+        ("clean_image.png", plots::clean_image),
+        ("uv_coverage.png", plots::uv_coverage),
+    ];
     if !r.orbit_tracks.is_empty() {
-        plots::orbit_projection(&dir.join("orbit.png"), s, r)?;
+        plots.push(("orbit.png", plots::orbit_projection));
     }
-    std::fs::write(dir.join("config.toml"), &r.header.config_toml)?;
+    let writing = |path: &Path| format!("writing {}", path.display());
+    for (name, plot) in plots {
+        let path = dir.join(name);
+        plot(&path, s, r).with_context(|| writing(&path))?;
+    }
+    let path = dir.join("config.toml");
+    std::fs::write(&path, &r.header.config_toml).with_context(|| writing(&path))?;
     let json = serde_json::to_string_pretty(&report::summary(s, r))?;
-    std::fs::write(dir.join(SUMMARY), json)?;
+    let path = dir.join(SUMMARY);
+    std::fs::write(&path, json).with_context(|| writing(&path))?;
     Ok(())
 }
 

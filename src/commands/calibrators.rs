@@ -264,7 +264,9 @@ fn calibrators(cat: &catalogues::Catalogue, req: &CalibratorsRequest) -> anyhow:
             .map(|r| query(r.0, None, None).map(|q| calibrators_cmd::probability(cat, &q, true)))
             .collect::<anyhow::Result<_>>()?;
         mkdir()?;
-        aris::sky_plots::sky_map(&out.join("fig5-1_sky_map.png"), &rows)?;
+        let png = out.join("fig5-1_sky_map.png");
+        aris::sky_plots::sky_map(&png, &rows)
+            .with_context(|| format!("writing {}", png.display()))?;
         let json = serde_json::to_string_pretty(&rows)?;
         std::fs::write(out.join("table_5_1.json"), json + "\n")?;
         return Ok(calibrators_cmd::render_table_5_1(&rows, &cat.file));
@@ -274,7 +276,9 @@ fn calibrators(cat: &catalogues::Catalogue, req: &CalibratorsRequest) -> anyhow:
         let q = query(hz, max_sep, min_flux)?;
         let r = calibrators_cmd::probability(cat, &q, true);
         mkdir()?;
-        aris::sky_plots::sky_map(&out.join("sky_map.png"), std::slice::from_ref(&r))?;
+        let png = out.join("sky_map.png");
+        aris::sky_plots::sky_map(&png, std::slice::from_ref(&r))
+            .with_context(|| format!("writing {}", png.display()))?;
         std::fs::write(
             out.join("probability.json"),
             serde_json::to_string_pretty(&r)? + "\n",
