@@ -6,11 +6,13 @@
 //! (`TABREV`, `OBSCODE`, `NO_STKD`, `STK_1`, `NO_BAND`, `NO_CHAN`, `REF_FREQ`, `CHAN_BW`,
 //! `REF_PIXL`).
 //!
-//! - ARRAY_GEOMETRY: `STABXYZ` are the ITRF positions relative to `ARRAYX/Y/Z` (a point on the
-//!   surface at longitude 0, [`Setup::array_centre_itrf_m`]); an orbiting antenna has `MNTSTA = 2`, `STABXYZ = 0` and `NUMORB = 6`
-//!   orbital elements in `ORBPARM` (semi-major axis m, eccentricity, inclination, right
-//!   ascension of the ascending node, argument of perigee, mean anomaly at 0h of `RDATE`,
-//!   degrees, in the GCRS); ground antennas have zeros there.
+//! - ARRAY_GEOMETRY: `STABXYZ` are the ITRF positions relative to `ARRAYX/Y/Z` (a point on
+//!   the surface at longitude 0, [`Setup::array_centre_itrf_m`]); an orbiting antenna has
+//!   `MNTSTA = 2`, `STABXYZ = 0` (the convention of both antenna tables:
+//!   [`crate::Antenna::station_offset_m`]) and `NUMORB = 6` orbital elements in `ORBPARM`
+//!   (semi-major axis m, eccentricity, inclination, right ascension of the ascending node,
+//!   argument of perigee, mean anomaly at 0h of `RDATE`, degrees, in the GCRS); ground
+//!   antennas have zeros there.
 //! - UV_DATA: `UU--SIN`, `VV--SIN`, `WW--SIN` in seconds (double precision), `DATE` (Julian
 //!   date of 0h UTC of `RDATE`), `TIME` (days since), `BASELINE` = 256 a1 + a2, `SOURCE`,
 //!   `FREQID`, `INTTIM`, `WEIGHT` (one per band and Stokes; 0 when flagged) and `FLUX`
@@ -78,18 +80,15 @@ fn array_geometry(
     setup: &Setup,
     date: &ReferenceDate,
 ) -> Result<(), ExchangeError> {
-    let numorb = if setup.antennas.iter().any(|a| a.orbit.is_some()) {
-        6
-    } else {
-        0
-    };
+    let a = setup.antenna_columns();
+    let n = a.names.len();
     let hdu = w.table(
         "ARRAY_GEOMETRY",
         &[
             text_col("ANNAME", 8)?,
             col("STABXYZ", T::Double, 3)?,
             col("DERXYZ", T::Float, 3)?,
-            col("ORBPARM", T::Double, numorb)?,
+            col("ORBPARM", T::Double, a.numorb)?,
             col("NOSTA", T::Int, 1)?,
             col("MNTSTA", T::Int, 1)?,
             col("STAXOF", T::Float, 3)?,
@@ -105,7 +104,7 @@ fn array_geometry(
     w.key_str("FRAME", "GEOCENTRIC", "")?;
     w.key_i64(
         "NUMORB",
-        numorb as i64,
+        a.numorb as i64,
         "orbital elements of orbiting antennas",
     )?;
     w.key_f64("FREQ", setup.reference_frequency_hz(), "Hz")?;
@@ -117,42 +116,16 @@ fn array_geometry(
     w.key_f64("IATUTC", date.tai_utc_s, "s")?;
     w.key_f64("POLARX", 0.0, "arcsec")?;
     w.key_f64("POLARY", 0.0, "arcsec")?;
-    let a = &setup.antennas;
-    let names: Vec<String> = a.iter().map(|x| fit(&x.name, 8)).collect();
-    let mut xyz = Vec::with_capacity(3 * a.len());
-    let mut orb = Vec::with_capacity(numorb * a.len());
-    for x in a {
-        match &x.orbit {
-            None => xyz.extend((0..3).map(|k| x.position_itrf_m[k] - centre[k])),
-            Some(_) => xyz.extend([0.0; 3]),
-        }
-        if numorb > 0 {
-            orb.extend(match &x.orbit {
-                Some(o) => [
-                    o.semi_major_axis_m,
-                    o.eccentricity,
-                    o.inclination_deg,
-                    o.raan_deg,
-                    o.arg_perigee_deg,
-                    o.mean_anomaly_deg,
-                ],
-                None => [0.0; 6],
-            });
-        }
+    w.column(&hdu, "ANNAME", &a.names)?;
+    w.column(&hdu, "STABXYZ", &a.stabxyz)?;
+    w.column(&hdu, "DERXYZ", &vec![0.0f32; 3 * n])?;
+    if a.numorb > 0 {
+        w.column(&hdu, "ORBPARM", &a.orbparm)?;
     }
-    w.column(&hdu, "ANNAME", &names)?;
-    w.column(&hdu, "STABXYZ", &xyz)?;
-    w.column(&hdu, "DERXYZ", &vec![0.0f32; 3 * a.len()])?;
-    if numorb > 0 {
-        w.column(&hdu, "ORBPARM", &orb)?;
-    }
-    let nosta: Vec<i32> = (1..=a.len() as i32).collect();
-    w.column(&hdu, "NOSTA", &nosta)?;
-    let mount: Vec<i32> = a.iter().map(|x| x.mount_code()).collect();
-    w.column(&hdu, "MNTSTA", &mount)?;
-    w.column(&hdu, "STAXOF", &vec![0.0f32; 3 * a.len()])?;
-    let diam: Vec<f32> = a.iter().map(|x| x.diameter_m as f32).collect();
-    w.column(&hdu, "DIAMETER", &diam)
+    w.column(&hdu, "NOSTA", &a.nosta)?;
+    w.column(&hdu, "MNTSTA", &a.mntsta)?;
+    w.column(&hdu, "STAXOF", &vec![0.0f32; 3 * n])?;
+    w.column(&hdu, "DIAMETER", &a.diameter)
 }
 
 fn frequency(w: &mut Writer, setup: &Setup, date: &ReferenceDate) -> Result<(), ExchangeError> {

@@ -95,6 +95,87 @@ impl Antenna {
     pub fn mount_code(&self) -> i32 {
         if self.orbit.is_some() { 2 } else { 0 }
     }
+
+    /// `STABXYZ` of this antenna in both antenna tables (FITS-IDI ARRAY_GEOMETRY, UVFITS
+    /// `AIPS AN`), m: the offset of its ITRF position from the array centre `centre_itrf_m`,
+    /// as both conventions define the column (memo 114 and memo 117).
+    ///
+    /// An orbiting antenna has no place on the Earth: its position is its orbit
+    /// (`MNTSTA = 2`, the elements in `ORBPARM`), and its `STABXYZ` is zero, no offset from
+    /// the array centre. The conventions ask nothing else of it; a reader that takes a
+    /// position from `ARRAYX/Y/Z + STABXYZ` anyway (CASA's `ANTENNA` table, pyuvdata's
+    /// `antenna_positions`) gets the array centre, a point of the Earth's surface
+    /// ([`Setup::array_centre_itrf_m`]) that a ground-based reader accepts (pyuvdata warns
+    /// about an antenna at the geocentre: "position vector magnitudes must be on the order
+    /// of the radius of Earth"). With the usual VLBI centre, the geocentre, zero and "at the
+    /// geocentre" are the same.
+    pub fn station_offset_m(&self, centre_itrf_m: [f64; 3]) -> [f64; 3] {
+        match self.orbit {
+            Some(_) => [0.0; 3],
+            None => [0, 1, 2].map(|k| self.position_itrf_m[k] - centre_itrf_m[k]),
+        }
+    }
+}
+
+/// The per-antenna columns that both antenna tables carry (FITS-IDI ARRAY_GEOMETRY and
+/// UVFITS `AIPS AN`), in station-index order: one place for where each antenna is.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct AntennaColumns {
+    /// `NUMORB`: 6 orbital elements per antenna when one of them orbits, else 0.
+    pub numorb: usize,
+    /// `ANNAME`, at most 8 characters.
+    pub names: Vec<String>,
+    /// `STABXYZ`, three values per antenna ([`Antenna::station_offset_m`]), m.
+    pub stabxyz: Vec<f64>,
+    /// `ORBPARM`, `numorb` values per antenna ([`OrbitParameters`] in memo 114 order;
+    /// zeros for a ground antenna).
+    pub orbparm: Vec<f64>,
+    /// `NOSTA`: 1, 2, ...
+    pub nosta: Vec<i32>,
+    /// `MNTSTA` ([`Antenna::mount_code`]).
+    pub mntsta: Vec<i32>,
+    /// `DIAMETER`, m.
+    pub diameter: Vec<f32>,
+}
+
+impl Setup {
+    /// The antenna table's columns of this array, relative to
+    /// [`Setup::array_centre_itrf_m`].
+    pub(crate) fn antenna_columns(&self) -> AntennaColumns {
+        let a = &self.antennas;
+        let centre = self.array_centre_itrf_m();
+        let numorb = if a.iter().any(|x| x.orbit.is_some()) {
+            6
+        } else {
+            0
+        };
+        let orbparm = if numorb == 0 {
+            Vec::new()
+        } else {
+            a.iter()
+                .flat_map(|x| match &x.orbit {
+                    Some(o) => [
+                        o.semi_major_axis_m,
+                        o.eccentricity,
+                        o.inclination_deg,
+                        o.raan_deg,
+                        o.arg_perigee_deg,
+                        o.mean_anomaly_deg,
+                    ],
+                    None => [0.0; 6],
+                })
+                .collect()
+        };
+        AntennaColumns {
+            numorb,
+            names: a.iter().map(|x| fitsutil::fit(&x.name, 8)).collect(),
+            stabxyz: a.iter().flat_map(|x| x.station_offset_m(centre)).collect(),
+            orbparm,
+            nosta: (1..=a.len() as i32).collect(),
+            mntsta: a.iter().map(Antenna::mount_code).collect(),
+            diameter: a.iter().map(|x| x.diameter_m as f32).collect(),
+        }
+    }
 }
 
 /// The observation common to every file of a run.
@@ -372,6 +453,98 @@ mod tests {
         // = 0.0699931554 gives 100.26811 deg.
         assert!((r.gst_0h_deg - 100.26811).abs() < 1e-4, "{}", r.gst_0h_deg);
         assert!((r.days(3600.0) - 1.0).abs() < 1e-12);
+    }
+
+    /// A ground antenna (KP's position) and an orbiting one, one record between them.
+    fn space_setup() -> (Setup, Source, VisibilitySet) {
+        let orbit = OrbitParameters {
+            semi_major_axis_m: 1.6e7,
+            eccentricity: 0.5,
+            inclination_deg: 31.0,
+            raan_deg: 20.0,
+            arg_perigee_deg: 30.0,
+            mean_anomaly_deg: 40.0,
+        };
+        let setup = Setup {
+            telescope: "VLBA".into(),
+            observer: "TEST".into(),
+            start: "2007-01-01T23:00:00 UTC".parse().expect("a valid epoch"),
+            channel_frequencies_hz: vec![8.4e9],
+            channel_width_hz: 1.6e7,
+            integration_s: 1.0,
+            antennas: vec![
+                Antenna {
+                    name: "KP".into(),
+                    position_itrf_m: [-1_995_678.8, -5_037_317.7, 3_357_328.0],
+                    orbit: None,
+                    diameter_m: 25.0,
+                },
+                Antenna {
+                    name: "VSOP2".into(),
+                    position_itrf_m: [1.0, 2.0, 3.0],
+                    orbit: Some(orbit),
+                    diameter_m: 9.0,
+                },
+            ],
+        };
+        let source = Source {
+            name: "TARGET".into(),
+            ra_rad: 1.5,
+            dec_rad: 1.0,
+            flux_jy: 1.0,
+        };
+        let mut v = VisibilitySet::new(1);
+        v.push(
+            Row {
+                t_s: 0.0,
+                baseline: [0, 1],
+                uvw_m: [1e6, 2e6, 3e6],
+                weight: 1.0,
+                flagged: false,
+            },
+            &[num_complex::Complex64::new(1.0, 0.5)],
+        )
+        .expect("one channel");
+        (setup, source, v)
+    }
+
+    /// `(STABXYZ, ORBPARM, MNTSTA)` of the antenna table `table` of the file at `path`.
+    fn antenna_table(path: &std::path::Path, table: &str) -> (Vec<f64>, Vec<f64>, Vec<i32>) {
+        let mut f = fitsio::FitsFile::open(path).expect("the file opens");
+        let hdu = f.hdu(table).expect("the antenna table");
+        let xyz = hdu.read_col::<f64>(&mut f, "STABXYZ").expect("STABXYZ");
+        let orb = hdu.read_col::<f64>(&mut f, "ORBPARM").expect("ORBPARM");
+        let mount = hdu.read_col::<i32>(&mut f, "MNTSTA").expect("MNTSTA");
+        (xyz, orb, mount)
+    }
+
+    #[test]
+    fn both_antenna_tables_put_the_antennas_in_the_same_places() {
+        let (setup, source, v) = space_setup();
+        let data = Dataset {
+            source: &source,
+            visibilities: &v,
+            phase_referenced: false,
+        };
+        let dir = std::env::temp_dir().join(format!("exchange-antennas-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a scratch folder");
+        let (idi, uv) = (dir.join("a.idifits"), dir.join("a.uvfits"));
+        fitsidi::write(&idi, &setup, &data).expect("FITS-IDI is written");
+        uvfits::write(&uv, &setup, &data).expect("UVFITS is written");
+        let from_idi = antenna_table(&idi, "ARRAY_GEOMETRY");
+        let from_uv = antenna_table(&uv, "AIPS AN");
+        assert_eq!(from_idi, from_uv);
+        let (xyz, orb, mount) = from_idi;
+        // The ground antenna relative to the array centre (R_E, 0, 0); the orbiting one at
+        // no offset from it.
+        let c = setup.array_centre_itrf_m();
+        let kp = setup.antennas[0].position_itrf_m;
+        assert_eq!(&xyz[..3], &[kp[0] - c[0], kp[1] - c[1], kp[2] - c[2]]);
+        assert_eq!(&xyz[3..], &[0.0; 3]);
+        assert_eq!(&orb[..6], &[0.0; 6]);
+        assert_eq!(&orb[6..], &[1.6e7, 0.5, 31.0, 20.0, 30.0, 40.0]);
+        assert_eq!(mount, vec![0, 2]);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

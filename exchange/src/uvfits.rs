@@ -5,9 +5,10 @@
 //! STOKES (RR), FREQ, IF, RA, DEC; the random parameters `UU`, `VV`, `WW` (seconds),
 //! `BASELINE` (256 a1 + a2), `DATE` twice (the Julian date split over two 32-bit floats, the
 //! first with `PZERO` = the Julian date of 0h UTC of the reference date, so times keep
-//! microsecond precision) and `INTTIM`. The AN table follows AIPS: `ARRAYX/Y/Z` is a point on the
-//! surface at longitude 0 ([`Setup::array_centre_itrf_m`]), `STABXYZ` relative to it, `FRAME = 'ITRF'`; an orbiting
-//! antenna has `MNTSTA = 2`, its elements in `ORBPARM` and `STABXYZ` at the geocentre.
+//! microsecond precision) and `INTTIM`. The AN table follows AIPS: `ARRAYX/Y/Z` is a point on
+//! the surface at longitude 0 ([`Setup::array_centre_itrf_m`]), `STABXYZ` relative to it,
+//! `FRAME = 'ITRF'`; an orbiting antenna has `MNTSTA = 2`, its elements in `ORBPARM` and
+//! `STABXYZ = 0`, as in FITS-IDI ([`crate::Antenna::station_offset_m`]).
 
 use std::path::Path;
 
@@ -200,17 +201,14 @@ fn groups(
 }
 
 fn antenna_table(w: &mut Writer, setup: &Setup, date: &ReferenceDate) -> Result<(), ExchangeError> {
-    let numorb = if setup.antennas.iter().any(|a| a.orbit.is_some()) {
-        6
-    } else {
-        0
-    };
+    let a = setup.antenna_columns();
+    let n = a.names.len();
     let hdu = w.table(
         "AIPS AN",
         &[
             text_col("ANNAME", 8)?,
             col("STABXYZ", T::Double, 3)?,
-            col("ORBPARM", T::Double, numorb)?,
+            col("ORBPARM", T::Double, a.numorb)?,
             col("NOSTA", T::Int, 1)?,
             col("MNTSTA", T::Int, 1)?,
             col("STAXOF", T::Float, 1)?,
@@ -240,48 +238,19 @@ fn antenna_table(w: &mut Writer, setup: &Setup, date: &ReferenceDate) -> Result<
     w.key_str("ARRNAM", &fit(&setup.telescope, 16), "")?;
     w.key_str("XYZHAND", "RIGHT", "")?;
     w.key_str("FRAME", "ITRF", "")?;
-    w.key_i64("NUMORB", numorb as i64, "")?;
+    w.key_i64("NUMORB", a.numorb as i64, "")?;
     w.key_i64("NO_IF", 1, "")?;
     w.key_i64("NOPCAL", 2, "")?;
     w.key_str("POLTYPE", "APPROX", "")?;
     w.key_i64("FREQID", 1, "")?;
     w.key_f64("IATUTC", date.tai_utc_s, "s")?;
-    let a = &setup.antennas;
-    let n = a.len();
-    let names: Vec<String> = a.iter().map(|x| fit(&x.name, 8)).collect();
-    let mut xyz = Vec::with_capacity(3 * n);
-    let mut orb = Vec::with_capacity(numorb * n);
-    for x in a {
-        match &x.orbit {
-            None => xyz.extend((0..3).map(|k| x.position_itrf_m[k] - centre[k])),
-            // At the geocentre: an orbiting antenna has no fixed place on the Earth.
-            Some(_) => xyz.extend((0..3).map(|k| -centre[k])),
-        }
-        if numorb > 0 {
-            orb.extend(match &x.orbit {
-                Some(o) => [
-                    o.semi_major_axis_m,
-                    o.eccentricity,
-                    o.inclination_deg,
-                    o.raan_deg,
-                    o.arg_perigee_deg,
-                    o.mean_anomaly_deg,
-                ],
-                None => [0.0; 6],
-            });
-        }
+    w.column(&hdu, "ANNAME", &a.names)?;
+    w.column(&hdu, "STABXYZ", &a.stabxyz)?;
+    if a.numorb > 0 {
+        w.column(&hdu, "ORBPARM", &a.orbparm)?;
     }
-    w.column(&hdu, "ANNAME", &names)?;
-    w.column(&hdu, "STABXYZ", &xyz)?;
-    if numorb > 0 {
-        w.column(&hdu, "ORBPARM", &orb)?;
-    }
-    w.column(&hdu, "NOSTA", &(1..=n as i32).collect::<Vec<_>>())?;
-    w.column(
-        &hdu,
-        "MNTSTA",
-        &a.iter().map(|x| x.mount_code()).collect::<Vec<_>>(),
-    )?;
+    w.column(&hdu, "NOSTA", &a.nosta)?;
+    w.column(&hdu, "MNTSTA", &a.mntsta)?;
     w.column(&hdu, "STAXOF", &vec![0.0f32; n])?;
     w.column(&hdu, "POLTYA", &vec![String::from("R"); n])?;
     w.column(&hdu, "POLAA", &vec![0.0f32; n])?;
@@ -289,9 +258,5 @@ fn antenna_table(w: &mut Writer, setup: &Setup, date: &ReferenceDate) -> Result<
     w.column(&hdu, "POLTYB", &vec![String::from("L"); n])?;
     w.column(&hdu, "POLAB", &vec![0.0f32; n])?;
     w.column(&hdu, "POLCALB", &vec![0.0f32; 2 * n])?;
-    w.column(
-        &hdu,
-        "DIAMETER",
-        &a.iter().map(|x| x.diameter_m as f32).collect::<Vec<_>>(),
-    )
+    w.column(&hdu, "DIAMETER", &a.diameter)
 }
