@@ -59,6 +59,12 @@ pub enum ExchangeError {
         /// The source's name.
         name: String,
     },
+    /// An image's `DATE-OBS` that is not an ISO 8601 UTC date or date and time.
+    #[error("DATE-OBS {value:?} is not an ISO 8601 UTC date (YYYY-MM-DD) or date and time")]
+    DateObs {
+        /// The value given.
+        value: String,
+    },
     /// An image whose pixel count is not its side squared, or with a side below 2.
     #[error("an image of side {side} cannot hold {len} pixels")]
     ImageShape {

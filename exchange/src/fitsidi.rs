@@ -17,7 +17,8 @@
 //!   date of 0h UTC of `RDATE`), `TIME` (days since), `BASELINE` = 256 a1 + a2, `SOURCE`,
 //!   `FREQID`, `INTTIM`, `WEIGHT` (one per band and Stokes; 0 when flagged) and `FLUX`
 //!   (`TMATX` true; axes COMPLEX (re, im), STOKES, FREQ, BAND, RA, DEC), the conjugate of
-//!   the UVFITS visibility (see the crate overview).
+//!   the UVFITS visibility (see the crate overview). `EQUINOX = 2000.0`, a real as the FITS
+//!   Standard reserves the keyword; the SOURCE table's `EQUINOX` column holds `'J2000'`.
 
 use std::path::Path;
 
@@ -195,11 +196,7 @@ fn source(
     w.column(&hdu, "SOURCE_ID", &[1i32])?;
     w.column(&hdu, "SOURCE", &[fit(&s.name, 16)])?;
     w.column(&hdu, "QUAL", &[0i32])?;
-    w.column(
-        &hdu,
-        "CALCODE",
-        &[String::from(if data.phase_referenced { "P" } else { " " })],
-    )?;
+    w.column(&hdu, "CALCODE", &[String::from(data.calcode())])?;
     w.column(&hdu, "FREQID", &[1i32])?;
     w.column(&hdu, "IFLUX", &[s.flux_jy as f32])?;
     for c in ["QFLUX", "UFLUX", "VFLUX", "ALPHA", "PARALLAX"] {
@@ -258,6 +255,8 @@ fn antenna(w: &mut Writer, setup: &Setup, date: &ReferenceDate) -> Result<(), Ex
 /// Rows written per cfitsio call.
 const CHUNK: usize = 8192;
 
+/// The UV_DATA table: its columns, its keywords (the FLUX matrix's axes among them) and its
+/// records.
 fn uv_data(
     w: &mut Writer,
     setup: &Setup,
@@ -318,14 +317,27 @@ fn uv_data(
         w.key_f64(&format!("CRPIX{k}"), *crpix, "")?;
         w.key_f64(&format!("CRVAL{k}"), *crval, "")?;
     }
-    w.key_str("EQUINOX", "J2000", "")?;
+    // The FITS Standard reserves EQUINOX for a real number of years (casacore, reading it
+    // for CASA's importfitsidi, warns of a string); the SOURCE table's EQUINOX column
+    // carries the convention's 'J2000' for each source.
+    w.key_f64("EQUINOX", 2000.0, "years: J2000")?;
     w.key_str("WEIGHTYP", "NORMAL", "")?;
     w.key_str("DATE-OBS", &date.iso(), "")?;
     w.key_str("TELESCOP", &fit(&setup.telescope, 16), "")?;
     w.key_str("OBSERVER", &fit(&setup.observer, 16), "")?;
     w.key_f64("VIS_SCAL", 1.0, "")?;
     w.key_str("SORT", "T*", "time order")?;
+    uv_data_rows(w, setup, date, data)
+}
 
+/// The records of UV_DATA, [`CHUNK`] rows per cfitsio call.
+fn uv_data_rows(
+    w: &mut Writer,
+    setup: &Setup,
+    date: &ReferenceDate,
+    data: &Dataset,
+) -> Result<(), ExchangeError> {
+    let nchan = setup.channel_frequencies_hz.len();
     let v = data.visibilities;
     let rows = v.rows();
     let c = SPEED_OF_LIGHT_M_S;

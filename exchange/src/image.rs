@@ -50,7 +50,8 @@ pub struct SkyImage<'a> {
     pub object: &'a str,
     /// `TELESCOP`.
     pub telescope: &'a str,
-    /// `DATE-OBS`, ISO 8601.
+    /// `DATE-OBS`, ISO 8601 UTC: a date (`YYYY-MM-DD`) or a date and time
+    /// (`YYYY-MM-DDThh:mm:ss`); `MJD-OBS` is derived from it.
     pub date_obs: &'a str,
     /// What the image is, for a HISTORY card (e.g. `restored CLEAN image`).
     pub what: &'a str,
@@ -69,6 +70,7 @@ pub fn write(path: &Path, image: &SkyImage) -> Result<(), ExchangeError> {
             len: image.data.len(),
         });
     }
+    let mjd_obs = mjd_of(image.date_obs)?;
     complete_or_absent(path, || {
         remove_existing(path)?;
         let description = ImageDescription {
@@ -89,7 +91,7 @@ pub fn write(path: &Path, image: &SkyImage) -> Result<(), ExchangeError> {
             path: path.to_path_buf(),
         };
         w.delete_key("EXTNAME")?;
-        header(&mut w, image)?;
+        header(&mut w, image, mjd_obs)?;
         let mut flipped = Vec::with_capacity(n * n);
         for j in 0..n {
             let row = &image.data[j * n..(j + 1) * n];
@@ -105,7 +107,23 @@ pub fn write(path: &Path, image: &SkyImage) -> Result<(), ExchangeError> {
     })
 }
 
-fn header(w: &mut Writer, im: &SkyImage) -> Result<(), ExchangeError> {
+/// The modified Julian date (UTC) of an ISO 8601 UTC date (`YYYY-MM-DD`, 0h) or date and
+/// time (`YYYY-MM-DDThh:mm:ss`): `MJD-OBS` beside `DATE-OBS` (without it astropy's WCS
+/// reader reports that it derived one: "'datfix' made the change 'Set MJD-OBS ...'").
+fn mjd_of(date_obs: &str) -> Result<f64, ExchangeError> {
+    let text = if date_obs.contains('T') {
+        format!("{date_obs} UTC")
+    } else {
+        format!("{date_obs}T00:00:00 UTC")
+    };
+    text.parse::<hifitime::Epoch>()
+        .map(|e| e.to_mjd_utc_days())
+        .map_err(|_| ExchangeError::DateObs {
+            value: date_obs.to_string(),
+        })
+}
+
+fn header(w: &mut Writer, im: &SkyImage, mjd_obs: f64) -> Result<(), ExchangeError> {
     let n = im.pixels;
     let dx = im.pixel_size_rad.to_degrees();
     w.key_str("BUNIT", im.unit, "")?;
@@ -113,6 +131,7 @@ fn header(w: &mut Writer, im: &SkyImage) -> Result<(), ExchangeError> {
     w.key_str("OBJECT", &fit(im.object, 16), "")?;
     w.key_str("TELESCOP", &fit(im.telescope, 16), "")?;
     w.key_str("DATE-OBS", im.date_obs, "")?;
+    w.key_f64("MJD-OBS", mjd_obs, "UTC, DATE-OBS")?;
     w.key_str("ORIGIN", "ARIS-RS simulation", "")?;
     w.key_str("RADESYS", "ICRS", "")?;
     w.key_f64("EQUINOX", 2000.0, "")?;
@@ -187,6 +206,26 @@ mod tests {
             Err(ExchangeError::ImageShape { side: 4, len: 10 })
         ));
         assert!(!path.exists());
+        let data = vec![0.0; 16];
+        let bad_date = SkyImage {
+            data: &data,
+            date_obs: "1 Jan 2007",
+            ..im
+        };
+        assert!(matches!(
+            write(&path, &bad_date),
+            Err(ExchangeError::DateObs { .. })
+        ));
+        assert!(!path.exists());
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn mjd_obs_of_a_date_and_of_a_date_and_time() {
+        // MJD 54101 is 2007-01-01 (JD 2454101.5, Meeus).
+        assert_eq!(mjd_of("2007-01-01").ok(), Some(54_101.0));
+        let t = mjd_of("2007-01-01T18:00:00").expect("a date and time");
+        assert!((t - 54_101.75).abs() < 1e-9, "{t}");
+        assert!(mjd_of("2007-13-01").is_err());
     }
 }

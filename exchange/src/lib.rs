@@ -351,6 +351,14 @@ pub struct Dataset<'a> {
     pub phase_referenced: bool,
 }
 
+impl Dataset<'_> {
+    /// `CALCODE` of the source in both formats' source tables: `P` once phase referencing
+    /// has removed the calibrator's phase, blank otherwise.
+    pub(crate) fn calcode(&self) -> &'static str {
+        if self.phase_referenced { "P" } else { " " }
+    }
+}
+
 /// The reference date (0h UTC of the start's UTC date) and what the headers derive from it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ReferenceDate {
@@ -544,6 +552,29 @@ mod tests {
         assert_eq!(&orb[..6], &[0.0; 6]);
         assert_eq!(&orb[6..], &[1.6e7, 0.5, 31.0, 20.0, 30.0, 40.0]);
         assert_eq!(mount, vec![0, 2]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn the_fitsidi_equinox_keyword_is_a_real_and_the_source_column_a_string() {
+        let (setup, source, v) = space_setup();
+        let data = Dataset {
+            source: &source,
+            visibilities: &v,
+            phase_referenced: true,
+        };
+        let dir = std::env::temp_dir().join(format!("exchange-equinox-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a scratch folder");
+        let path = dir.join("a.idifits");
+        fitsidi::write(&path, &setup, &data).expect("FITS-IDI is written");
+        let mut f = fitsio::FitsFile::open(&path).expect("the file opens");
+        let uv_data = f.hdu("UV_DATA").expect("UV_DATA");
+        // A string value would not read as a number.
+        let equinox: f64 = uv_data.read_key(&mut f, "EQUINOX").expect("a real EQUINOX");
+        assert_eq!(equinox, 2000.0);
+        let sources = f.hdu("SOURCE").expect("SOURCE");
+        let column: Vec<String> = sources.read_col(&mut f, "EQUINOX").expect("EQUINOX");
+        assert_eq!(column, vec!["J2000".to_string()]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -8,7 +8,8 @@
 //! microsecond precision) and `INTTIM`. The AN table follows AIPS: `ARRAYX/Y/Z` is a point on
 //! the surface at longitude 0 ([`Setup::array_centre_itrf_m`]), `STABXYZ` relative to it,
 //! `FRAME = 'ITRF'`; an orbiting antenna has `MNTSTA = 2`, its elements in `ORBPARM` and
-//! `STABXYZ = 0`, as in FITS-IDI ([`crate::Antenna::station_offset_m`]).
+//! `STABXYZ = 0`, as in FITS-IDI ([`crate::Antenna::station_offset_m`]). The `AIPS SU` table
+//! holds the one source (no `SOURCE` random parameter: a single-source file).
 
 use std::path::Path;
 
@@ -58,6 +59,7 @@ pub fn write(path: &Path, setup: &Setup, data: &Dataset) -> Result<(), ExchangeE
         primary_keys(&mut w, setup, &date, data)?;
         groups(&mut w, setup, &date, data)?;
         antenna_table(&mut w, setup, &date)?;
+        source_table(&mut w, data)?;
         w.flush()
     })
 }
@@ -259,4 +261,66 @@ fn antenna_table(w: &mut Writer, setup: &Setup, date: &ReferenceDate) -> Result<
     w.column(&hdu, "POLAB", &vec![0.0f32; n])?;
     w.column(&hdu, "POLCALB", &vec![0.0f32; 2 * n])?;
     w.column(&hdu, "DIAMETER", &a.diameter)
+}
+
+/// The `AIPS SU` table (memo 117) of the one source: its name, flux, J2000 position and
+/// (zero: a continuum observation) systemic velocity and rest frequency. A single-source
+/// file needs none, but CASA's `importuvfits` takes the velocity and rest frequency of its
+/// SOURCE table from here and warns without them.
+fn source_table(w: &mut Writer, data: &Dataset) -> Result<(), ExchangeError> {
+    let hdu = w.table(
+        "AIPS SU",
+        &[
+            col("ID. NO.", T::Int, 1)?,
+            text_col("SOURCE", 16)?,
+            col("QUAL", T::Int, 1)?,
+            text_col("CALCODE", 4)?,
+            col("IFLUX", T::Float, 1)?,
+            col("QFLUX", T::Float, 1)?,
+            col("UFLUX", T::Float, 1)?,
+            col("VFLUX", T::Float, 1)?,
+            col("FREQOFF", T::Double, 1)?,
+            col("BANDWIDTH", T::Double, 1)?,
+            col("RAEPO", T::Double, 1)?,
+            col("DECEPO", T::Double, 1)?,
+            col("EPOCH", T::Double, 1)?,
+            col("RAAPP", T::Double, 1)?,
+            col("DECAPP", T::Double, 1)?,
+            col("LSRVEL", T::Double, 1)?,
+            col("RESTFREQ", T::Double, 1)?,
+            col("PMRA", T::Double, 1)?,
+            col("PMDEC", T::Double, 1)?,
+        ],
+    )?;
+    w.key_i64("EXTVER", 1, "")?;
+    w.key_i64("NO_IF", 1, "")?;
+    w.key_str("VELTYP", "GEOCENTR", "")?;
+    w.key_str("VELDEF", "RADIO", "")?;
+    w.key_i64("FREQID", 1, "")?;
+    let s = data.source;
+    let (ra, dec) = (s.ra_rad.to_degrees(), s.dec_rad.to_degrees());
+    w.column(&hdu, "ID. NO.", &[1i32])?;
+    w.column(&hdu, "SOURCE", &[fit(&s.name, 16)])?;
+    w.column(&hdu, "QUAL", &[0i32])?;
+    w.column(&hdu, "CALCODE", &[String::from(data.calcode())])?;
+    w.column(&hdu, "IFLUX", &[s.flux_jy as f32])?;
+    for c in ["QFLUX", "UFLUX", "VFLUX"] {
+        w.column(&hdu, c, &[0.0f32])?;
+    }
+    for c in [
+        "FREQOFF",
+        "BANDWIDTH",
+        "LSRVEL",
+        "RESTFREQ",
+        "PMRA",
+        "PMDEC",
+    ] {
+        w.column(&hdu, c, &[0.0f64])?;
+    }
+    // The simulation works in the GCRS: the apparent place is the J2000 one.
+    w.column(&hdu, "RAEPO", &[ra])?;
+    w.column(&hdu, "DECEPO", &[dec])?;
+    w.column(&hdu, "EPOCH", &[2000.0f64])?;
+    w.column(&hdu, "RAAPP", &[ra])?;
+    w.column(&hdu, "DECAPP", &[dec])
 }
