@@ -8,6 +8,13 @@
 //! cached outside the work tree (tests/interop/venv.sh: ~1.5 GB download, about a minute on a
 //! fast link; later runs reuse it).
 //!
+//! A client that says anything about our files fails the test as a wrong value does: each
+//! check records every Python warning, its process's standard error and (CASA) the WARN and
+//! SEVERE lines of its log, and fails on each one that is not in the documented list of what
+//! is about the client's own environment (`ENVIRONMENT` in tests/interop/common.py) or a
+//! disagreement the check has just measured and explained (pyuvdata's (u, v, w) from antenna
+//! positions, CASA's primary beam of a mixed array).
+//!
 //! `ARIS_SKIP_INTEROP=1` skips this test (it then says so loudly), for a machine that cannot
 //! reach the package registry.
 
@@ -81,6 +88,7 @@ fn dump(s: &config::Settings, r: &pipeline::RunResult) -> Value {
         },
         "antennas": setup.antennas.iter().map(|a| json!({
             "name": a.name, "itrf_m": a.position_itrf_m, "space": a.orbit.is_some(),
+            "diameter_m": a.diameter_m,
         })).collect::<Vec<_>>(),
         "datasets": datasets,
     })

@@ -2,7 +2,9 @@
 Measurement Sets with our times, antennas and flags, the files' (u, v, w) (antenna 1 minus
 antenna 2: minus ours) and our visibilities (importfitsidi conjugates the FITS-IDI ones,
 importuvfits copies the UVFITS ones); tclean on the phase-referenced target gives a
-peak within 5 % of our imager's flux and a tenth of the beam of its position.
+peak within 5 % of our imager's flux and a tenth of the beam of its position. CASA says
+nothing about our files: no WARN or SEVERE line in its log (casa.log in WORK_DIR), nothing
+on its standard error.
 
 usage: check_casa.py EXPORT_DIR OURS_JSON WORK_DIR   (CASASITECONFIG set by the caller)"""
 
@@ -19,8 +21,9 @@ from common import Checks, load, lm_to_radec, refine_peak, separation
 export, ours, work = sys.argv[1], load(sys.argv[2]), sys.argv[3]
 os.makedirs(work, exist_ok=True)
 os.chdir(work)  # CASA writes its scratch files into the current folder
+c = Checks("casa")
 t0 = time.time()
-from casatasks import exportfits, importfitsidi, importuvfits, tclean  # noqa: E402
+from casatasks import casalog, exportfits, importfitsidi, importuvfits, tclean  # noqa: E402
 from casatools import table  # noqa: E402
 
 from astropy import units as u  # noqa: E402
@@ -29,8 +32,13 @@ from astropy.utils import iers  # noqa: E402
 from astropy.wcs import WCS  # noqa: E402
 
 iers.conf.auto_download = False
+# The offline configuration has no log file (venv.sh): CASA's messages go here instead.
+CASA_LOG = os.path.join(work, "casa.log")
+if os.path.exists(CASA_LOG):
+    os.remove(CASA_LOG)
+casalog.setlogfile(CASA_LOG)
 print(f"casa: imported casatools/casatasks in {time.time() - t0:.1f} s", flush=True)
-c = Checks("casa")
+c.casa_log(CASA_LOG)
 ra0, dec0 = ours["phase_centre"]["ra_rad"], ours["phase_centre"]["dec_rad"]
 im = ours["image"]
 n = ours["pixels"]
@@ -91,6 +99,27 @@ def compare_ms(label, ms, d):
     c.check(flags_ok, f"{label}: flags agree")
 
 
+def explain_diameters(ms):
+    """tclean warns that "The MS has multiple antenna diameters ..PB could be wrong": CASA
+    has one primary-beam model per array and ours mixes the VLBA's dishes with the orbiting
+    antenna's. Accepted when measured: the Measurement Set holds our antennas' diameters
+    (so the file says what we simulated), and more than one of them; the image is not
+    primary-beam corrected (pbcor off, pblimit < 0), so the beam model does not enter it."""
+    tb = table()
+    tb.open(ms + "/ANTENNA")
+    names, diameters = list(tb.getcol("STATION")), list(tb.getcol("DISH_DIAMETER"))
+    tb.close()
+    mine = {a["name"]: a["diameter_m"] for a in ours["antennas"]}
+    ok = len(set(diameters)) > 1 and all(abs(mine[n] - d) < 1e-3 for n, d in zip(names, diameters))
+    c.check(ok, f"{ms}: dish diameters {sorted(set(diameters))} m, ours antenna by antenna")
+    if ok:
+        c.explain(
+            c.context,
+            r"The MS has multiple antenna diameters \.\.PB could be wrong",
+            "measured above: our array mixes dish sizes, and the images are not primary-beam corrected",
+        )
+
+
 def image(label, ms):
     name = f"{work}/{label}"
     for f in os.listdir(work):
@@ -99,6 +128,7 @@ def image(label, ms):
     half = ours["clean_box"] // 2
     lo, hi = n // 2 - half, n // 2 + half - 1
     t = time.time()
+    c.context = f"{label}: tclean"
     tclean(
         vis=ms,
         imagename=name,
@@ -119,11 +149,18 @@ def image(label, ms):
         pblimit=-1e-6,
     )
     elapsed = time.time() - t
+    explain_diameters(ms)
+    c.casa_log(CASA_LOG)
+    c.context = f"{label}: exportfits"
     exportfits(imagename=name + ".image", fitsimage=name + ".fits", overwrite=True)
+    c.casa_log(CASA_LOG)
+    c.context = f"{label}: the exported image"
     with fits.open(name + ".fits") as h:
         hdr, data = h[0].header, h[0].data
     value, x, y = refine_peak(data[0, 0] if data.ndim == 4 else data)
-    sky = WCS(hdr).celestial.pixel_to_world(x, y)
+    # CASA's image, not ours: without astropy's header fixes (it would report the ones it
+    # makes to CASA's DATE-OBS and OBSGEO keywords); the celestial axes need none.
+    sky = WCS(hdr, fix=False).celestial.pixel_to_world(x, y)
     ra, dec = sky.ra.to(u.rad).value, sky.dec.to(u.rad).value
     ra_ours, dec_ours = lm_to_radec(im["l_rad"], im["m_rad"], ra0, dec0)
     sep = separation(ra, dec, ra_ours, dec_ours)
@@ -159,14 +196,21 @@ for stem in d:
     for ms in (fitsidi, uvfits):
         shutil.rmtree(ms, ignore_errors=True)
     t = time.time()
+    c.context = f"{stem}.idifits: importfitsidi"
     importfitsidi(fitsidifile=[f"{export}/{stem}.idifits"], vis=fitsidi)
+    c.casa_log(CASA_LOG)
     t_idi = time.time() - t
     t = time.time()
+    c.context = f"{stem}.uvfits: importuvfits"
     importuvfits(fitsfile=f"{export}/{stem}.uvfits", vis=uvfits, antnamescheme="new")
+    c.casa_log(CASA_LOG)
     print(f"casa: {stem}: importfitsidi {t_idi:.1f} s, importuvfits {time.time() - t:.1f} s", flush=True)
+    c.context = f"{stem}: reading the Measurement Sets"
     compare_ms(f"{stem}.idifits", fitsidi, d[stem])
     compare_ms(f"{stem}.uvfits", uvfits, d[stem])
+    c.casa_log(CASA_LOG)
     if stem == "target_phase_referenced":
         image("fitsidi", fitsidi)
         image("uvfits", uvfits)
+c.casa_log(CASA_LOG)
 c.done()

@@ -1,28 +1,32 @@
 """astropy reads our FITS images: the WCS puts the restored image's peak where our imager
-measured it, the dirty beam's peak on the phase centre, and the header carries the beam.
+measured it, the dirty beam's peak on the phase centre, and the header carries the beam;
+every exchange file (images, UVFITS, FITS-IDI) passes astropy's FITS verification, and
+astropy says nothing about any of them.
 
 usage: check_images.py EXPORT_DIR OURS_JSON"""
 
 import math
+import os
 import sys
 
-from astropy import units as u
-from astropy.io import fits
-from astropy.utils import iers
-from astropy.wcs import WCS
-
 from common import Checks, load, lm_to_radec, refine_peak, separation
+
+c = Checks("astropy")
+from astropy import units as u  # noqa: E402
+from astropy.io import fits  # noqa: E402
+from astropy.utils import iers  # noqa: E402
+from astropy.wcs import WCS  # noqa: E402
 
 iers.conf.auto_download = False
 
 export, ours = sys.argv[1], load(sys.argv[2])
-c = Checks("astropy")
 ra0, dec0 = ours["phase_centre"]["ra_rad"], ours["phase_centre"]["dec_rad"]
 im = ours["image"]
 beam_minor = im["beam"]["minor_rad"]
 
 
 def sky_of_peak(name):
+    c.context = name
     with fits.open(f"{export}/{name}") as h:
         hdr, data = h[0].header, h[0].data
     wcs = WCS(hdr).celestial
@@ -58,10 +62,18 @@ c.check(
     f"dirty beam peak {sep * 206264.806e6:.3f} uas from the phase centre",
 )
 for name in ["dirty.fits", "residual.fits"]:
+    c.context = name
     with fits.open(f"{export}/{name}") as h:
         w = WCS(h[0].header).celestial
         centre = w.pixel_to_world(ours["pixels"] // 2 - 1, ours["pixels"] // 2)
         # Our pixel (n/2, n/2) is FITS (n/2, n/2 + 1), 1-based: astropy's 0-based (n/2 - 1, n/2).
         s = separation(centre.ra.to(u.rad).value, centre.dec.to(u.rad).value, ra0, dec0)
         c.check(s < 1e-12, f"{name}: reference pixel on the phase centre ({s:.1e} rad)")
+for name in sorted(os.listdir(export)):
+    # The FITS Standard's rules (astropy reports each breach as a warning), every HDU read.
+    c.context = name
+    with fits.open(f"{export}/{name}") as h:
+        h.verify("warn")
+        for hdu in h:
+            _ = hdu.header, hdu.data
 c.done()
