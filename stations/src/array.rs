@@ -55,7 +55,7 @@ use crate::troposphere::{
     PiercePlan, SPEED_OF_LIGHT_M_S, TroposphereError, TroposphereParams, TroposphereScreen,
     TroposphereSpectrum,
 };
-use crate::vlba::{StationError, vlba_antenna};
+use crate::vlba::{GroundStation, StationError, vlba_antenna};
 
 /// Step of the shared Earth-orientation grid, s (interpolation error < 1e-5 m, frames.rs).
 const FRAME_STEP_S: f64 = 300.0;
@@ -490,15 +490,6 @@ impl ArrayPlan {
         )
     }
 
-    fn station_code(&self, index: usize) -> String {
-        let g = self.cfg.ground.len();
-        if index < g {
-            self.cfg.ground[index].code.clone()
-        } else {
-            self.cfg.space[index - g].code.clone()
-        }
-    }
-
     /// Number of stations (ground then space).
     pub fn len(&self) -> usize {
         self.cfg.ground.len() + self.cfg.space.len()
@@ -509,20 +500,33 @@ impl ArrayPlan {
         self.len() == 0
     }
 
-    /// Plan station `index` (independent of the others: may run in parallel).
+    /// Plan station `index` (independent of the others: may run in parallel): a ground
+    /// antenna or an orbiting one, both looking along the same true and a priori source
+    /// directions.
     pub fn station(&self, index: usize) -> Result<Station, ArrayError> {
-        let cfg = &self.cfg;
         let n = self.len();
         if index >= n {
             return Err(ArrayError::NoSuchStation { index, n });
         }
+        let directions = self.directions();
+        match self.cfg.ground.get(index) {
+            Some(spec) => self.ground_station(index, spec, &directions),
+            None => {
+                let spec = &self.cfg.space[index - self.cfg.ground.len()];
+                self.space_station(index, spec, &directions)
+            }
+        }
+    }
+
+    /// The true directions of the sources and the correlator's a priori ones: the target's
+    /// is its true one, the calibrators' are off by their drawn position errors (table 4-1).
+    fn directions(&self) -> Directions {
+        let cfg = &self.cfg;
         let units: Vec<Vector3<f64>> = cfg
             .sources
             .iter()
             .map(|&(ra, dec)| source_unit_vector(ra, dec))
             .collect();
-        // The correlator's a priori directions: the target's is its true one, the
-        // calibrators' are off by their drawn position errors (table 4-1).
         let mut apriori = units.clone();
         apriori[1] = self
             .geometric
@@ -531,250 +535,378 @@ impl ArrayPlan {
         if let (Some(e), Some(&(ra, dec))) = (&self.secondary_position, cfg.sources.get(2)) {
             apriori[2] = e.apriori_direction(ra, dec);
         }
-        let geo_err = |source: GeometricError| ArrayError::Geometric {
-            code: self.station_code(index),
+        Directions { units, apriori }
+    }
+
+    /// The station planned from its per-second tracks (what ground and space share).
+    fn planned_station(
+        &self,
+        index: usize,
+        code: &str,
+        n_sources: usize,
+        tracks: Tracks,
+        kind: Kind,
+    ) -> Station {
+        Station {
+            index: index as u16,
+            code: code.to_string(),
+            kind,
+            schedule: self.cfg.schedule,
+            positions: tracks.positions.into(),
+            n_sources,
+            sights: tracks.sights.into(),
+            constraints: tracks.constraints.into(),
+            geometric: tracks.geometric.into(),
+        }
+    }
+
+    /// A ground antenna: the geometry of every second, the screens along the lines of sight
+    /// above its elevation limit and its per-pass draws, worked out into the atmosphere of
+    /// every line of sight.
+    fn ground_station(
+        &self,
+        index: usize,
+        spec: &GroundSpec,
+        directions: &Directions,
+    ) -> Result<Station, ArrayError> {
+        let mjd = self.epoch.utc(0.0)?.mjd();
+        let site = vlba_antenna(&spec.code)?.at_mjd(mjd)?;
+        let (tracks, plan) = self.ground_tracks(index, spec, &site, directions)?;
+        let screens = self.ground_screens(index, spec, &site, &plan)?;
+        let n_sources = directions.units.len();
+        let atmosphere = ground_atmosphere(
+            spec,
+            site.geodetic.latitude_rad,
+            &tracks.sights,
+            n_sources,
+            &screens,
+        );
+        debug_assert_eq!(atmosphere.planned, plan.len());
+        let kind = Kind::Ground {
+            spec: spec.clone(),
+            atmosphere: atmosphere.lines.into(),
+            troposphere: screens.troposphere.is_some(),
+            ionosphere: screens.ionosphere.is_some(),
+            troposphere_scale: 1.0,
+            static_zenith_path_m: screens.static_zenith_path_m,
+        };
+        Ok(self.planned_station(index, &spec.code, n_sources, tracks, kind))
+    }
+
+    /// A ground antenna's GCRS position, azimuth and elevation and geometric delay errors
+    /// of every second, and the plan of the lines of sight the screens must cover.
+    fn ground_tracks(
+        &self,
+        index: usize,
+        spec: &GroundSpec,
+        site: &GroundStation,
+        directions: &Directions,
+    ) -> Result<(Tracks, PiercePlan), ArrayError> {
+        let cfg = &self.cfg;
+        let offset = StationPositionError::draw(
+            derive_seed(cfg.seed, component::STATION_POSITION, &[index as u64]),
+            cfg.geometric.sigma_horizontal_m,
+            cfg.geometric.sigma_vertical_m,
+            site,
+        );
+        let mut tracks = Tracks::with_capacity(cfg.duration_s as usize);
+        let mut plan = PiercePlan::new();
+        for t in 0..cfg.duration_s {
+            let ts = f64::from(t);
+            let frames = self.frames.second(&self.geometric, t)?;
+            let frame = frames.truth;
+            let p = frame.to_gcrs(&site.itrf_m);
+            tracks.positions.push([p.x, p.y, p.z]);
+            let mut pair = [Sight::default(); MAX_SOURCES];
+            let mut geo = [GeometricDelay::default(); MAX_SOURCES];
+            for (k, u) in directions.units.iter().enumerate() {
+                let d = GeometricErrors::ground_delay_itrf_with(
+                    &frames.apriori_itrs_to_gcrs,
+                    &site.itrf_m,
+                    &offset.itrf(),
+                    &p,
+                    u,
+                    &directions.apriori[k],
+                );
+                geo[k] = GeometricDelay {
+                    station_position_s: d.station_position_s,
+                    earth_orientation_s: d.eop_s,
+                    orbit_determination_s: 0.0,
+                    source_position_s: d.source_direction_s,
+                };
+                let ae = frame.az_el(site, u, Direction::Apparent);
+                pair[k] = Sight {
+                    azimuth_rad: ae.azimuth_rad,
+                    elevation_rad: ae.elevation_rad,
+                };
+                if ae.elevation_rad >= spec.elevation_limit_rad && ae.elevation_rad > 0.0 {
+                    plan.push_line_of_sight(
+                        ts,
+                        ae.azimuth_rad,
+                        std::f64::consts::FRAC_PI_2 - ae.elevation_rad,
+                    );
+                }
+            }
+            tracks.sights.push(pair);
+            tracks.geometric.push(geo);
+        }
+        Ok((tracks, plan))
+    }
+
+    /// A ground antenna's screens evaluated along its planned lines of sight (none without
+    /// a troposphere or an ionosphere, or without a line of sight above the limit), and its
+    /// per-pass static zenith path error.
+    fn ground_screens(
+        &self,
+        index: usize,
+        spec: &GroundSpec,
+        site: &GroundStation,
+        plan: &PiercePlan,
+    ) -> Result<GroundScreens, ArrayError> {
+        let cfg = &self.cfg;
+        let troposphere = match (&cfg.troposphere, &self.spectrum) {
+            (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
+                TroposphereScreen::zenith_paths_at_plan(
+                    p,
+                    spectrum,
+                    plan,
+                    derive_seed(cfg.seed, component::TROPOSPHERE_SCREEN, &[index as u64]),
+                )
+                .map_err(|source| ArrayError::Troposphere {
+                    code: spec.code.clone(),
+                    source,
+                })?,
+            ),
+            _ => None,
+        };
+        let ionosphere = match (&cfg.ionosphere, &self.iono_spectrum) {
+            (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
+                IonosphereScreen::tec_at_plan(
+                    p,
+                    spectrum,
+                    plan,
+                    site.geodetic.latitude_rad,
+                    LocalClock::new(self.epoch.instant(0.0), site.geodetic.longitude_rad),
+                    derive_seed(cfg.seed, component::IONOSPHERE, &[index as u64]),
+                )
+                .map_err(|source| ArrayError::Ionosphere {
+                    code: spec.code.clone(),
+                    source,
+                })?,
+            ),
+            _ => None,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(
+            cfg.seed,
+            component::TROPOSPHERE_STATIC,
+            &[index as u64],
+        ));
+        let z: f64 = StandardNormal.sample(&mut rng);
+        Ok(GroundScreens {
+            troposphere,
+            ionosphere,
+            static_zenith_path_m: cfg.static_zenith_error_m * z,
+        })
+    }
+
+    /// An orbiting antenna: its orbit (with or without the J2 drift), then the geometry,
+    /// observing constraints and geometric delay errors of every second.
+    fn space_station(
+        &self,
+        index: usize,
+        spec: &SpaceSpec,
+        directions: &Directions,
+    ) -> Result<Station, ArrayError> {
+        let orbit_error = |source| ArrayError::Orbit {
+            code: spec.code.clone(),
             source,
         };
-        let mut geometric = Vec::with_capacity(cfg.duration_s as usize);
-        let duration = cfg.duration_s as usize;
-        let mut positions = Vec::with_capacity(duration);
-        let mut sights = Vec::with_capacity(duration);
-        if index < cfg.ground.len() {
-            let spec = cfg.ground[index].clone();
-            let mjd = self.epoch.utc(0.0)?.mjd();
-            let site = vlba_antenna(&spec.code)?.at_mjd(mjd)?;
-            let offset = StationPositionError::draw(
-                derive_seed(cfg.seed, component::STATION_POSITION, &[index as u64]),
-                cfg.geometric.sigma_horizontal_m,
-                cfg.geometric.sigma_vertical_m,
-                &site,
-            );
-            let mut plan = PiercePlan::new();
-            for t in 0..cfg.duration_s {
-                let ts = f64::from(t);
-                let frames = self.frames.second(&self.geometric, t)?;
-                let frame = frames.truth;
-                let p = frame.to_gcrs(&site.itrf_m);
-                positions.push([p.x, p.y, p.z]);
-                let mut pair = [Sight::default(); MAX_SOURCES];
-                let mut geo = [GeometricDelay::default(); MAX_SOURCES];
-                for (k, u) in units.iter().enumerate() {
-                    let d = GeometricErrors::ground_delay_itrf_with(
-                        &frames.apriori_itrs_to_gcrs,
-                        &site.itrf_m,
-                        &offset.itrf(),
-                        &p,
-                        u,
-                        &apriori[k],
-                    );
-                    geo[k] = GeometricDelay {
-                        station_position_s: d.station_position_s,
-                        earth_orientation_s: d.eop_s,
-                        orbit_determination_s: 0.0,
-                        source_position_s: d.source_direction_s,
-                    };
-                    let ae = frame.az_el(&site, u, Direction::Apparent);
-                    pair[k] = Sight {
-                        azimuth_rad: ae.azimuth_rad,
-                        elevation_rad: ae.elevation_rad,
-                    };
-                    if ae.elevation_rad >= spec.elevation_limit_rad && ae.elevation_rad > 0.0 {
-                        plan.push_line_of_sight(
-                            ts,
-                            ae.azimuth_rad,
-                            std::f64::consts::FRAC_PI_2 - ae.elevation_rad,
-                        );
-                    }
-                }
-                sights.push(pair);
-                geometric.push(geo);
-            }
-            let tropo = match (&cfg.troposphere, &self.spectrum) {
-                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
-                    TroposphereScreen::zenith_paths_at_plan(
-                        p,
-                        spectrum,
-                        &plan,
-                        derive_seed(cfg.seed, component::TROPOSPHERE_SCREEN, &[index as u64]),
-                    )
-                    .map_err(|source| ArrayError::Troposphere {
-                        code: spec.code.clone(),
-                        source,
-                    })?,
-                ),
-                _ => None,
-            };
-            let iono = match (&cfg.ionosphere, &self.iono_spectrum) {
-                (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
-                    IonosphereScreen::tec_at_plan(
-                        p,
-                        spectrum,
-                        &plan,
-                        site.geodetic.latitude_rad,
-                        LocalClock::new(self.epoch.instant(0.0), site.geodetic.longitude_rad),
-                        derive_seed(cfg.seed, component::IONOSPHERE, &[index as u64]),
-                    )
-                    .map_err(|source| ArrayError::Ionosphere {
-                        code: spec.code.clone(),
-                        source,
-                    })?,
-                ),
-                _ => None,
-            };
-            let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(
-                cfg.seed,
-                component::TROPOSPHERE_STATIC,
-                &[index as u64],
-            ));
-            let z: f64 = StandardNormal.sample(&mut rng);
-            let static_zenith_path_m = cfg.static_zenith_error_m * z;
-            // The atmosphere of every line of sight, in the plan's order (second, source).
-            let mut atmosphere = Vec::with_capacity(duration * units.len());
-            let mut planned = 0;
-            for pair in &sights {
-                for s in &pair[..units.len()] {
-                    let el = s.elevation_rad;
-                    if el < spec.elevation_limit_rad || el <= 0.0 {
-                        atmosphere.push(Atmosphere::default());
-                        continue;
-                    }
-                    let zenith = std::f64::consts::FRAC_PI_2 - el;
-                    // Planned unless the elevation is not a number.
-                    let at_plan = (el >= spec.elevation_limit_rad && el > 0.0).then(|| {
-                        planned += 1;
-                        planned - 1
-                    });
-                    let tec = match (&iono, at_plan) {
-                        (Some(tec), Some(i)) => tec[i],
-                        _ => PlannedTec {
-                            dynamic_el_m2: f64::NAN,
-                            static_el_m2: f64::NAN,
-                        },
-                    };
-                    atmosphere.push(Atmosphere {
-                        airmass_excess: 1.0 / el.sin() - 1.0,
-                        troposphere_dynamic_s: match (&tropo, at_plan) {
-                            (Some(path), Some(i)) => {
-                                TroposphereScreen::slant_delay_s(path[i], zenith)
-                            }
-                            _ => f64::NAN,
-                        },
-                        troposphere_static_s: static_zenith_path_m
-                            * crate::niell::wet_mapping(el, site.geodetic.latitude_rad)
-                            / SPEED_OF_LIGHT_M_S,
-                        ionosphere_dynamic_tec: tec.dynamic_el_m2,
-                        ionosphere_static_tec: tec.static_el_m2,
-                    });
-                }
-            }
-            debug_assert_eq!(planned, plan.len());
-            Ok(Station {
-                index: index as u16,
-                code: spec.code.clone(),
-                n_sources: units.len(),
-                constraints: Arc::from(Vec::new()),
-                geometric: geometric.into(),
-                kind: Kind::Ground {
-                    spec,
-                    atmosphere: atmosphere.into(),
-                    troposphere: tropo.is_some(),
-                    ionosphere: iono.is_some(),
-                    troposphere_scale: 1.0,
-                    static_zenith_path_m,
-                },
-                schedule: cfg.schedule,
-                positions: positions.into(),
-                sights: sights.into(),
-            })
+        let orbit = spec.elements.orbit().map_err(orbit_error)?;
+        let orbit = if spec.j2 {
+            Orbit::J2(orbit.with_j2_secular())
         } else {
-            let spec = &cfg.space[index - cfg.ground.len()];
-            let orbit = spec.elements.orbit().map_err(|source| ArrayError::Orbit {
-                code: spec.code.clone(),
-                source,
-            })?;
-            let orbit = if spec.j2 {
-                Orbit::J2(orbit.with_j2_secular())
-            } else {
-                Orbit::TwoBody(orbit)
-            };
-            let mut constraints = Vec::with_capacity(duration);
-            let mut errors = self.geometric.clone();
-            errors.od = OdErrorModel {
-                odda_m: spec.odda_m,
-            };
-            for t in 0..cfg.duration_s {
-                let ts = f64::from(t);
-                let sv = orbit.state(ts).map_err(|source| ArrayError::Orbit {
+            Orbit::TwoBody(orbit)
+        };
+        let mut errors = self.geometric.clone();
+        errors.od = OdErrorModel {
+            odda_m: spec.odda_m,
+        };
+        let mut tracks = Tracks::with_capacity(self.cfg.duration_s as usize);
+        for t in 0..self.cfg.duration_s {
+            self.space_second(spec, &orbit, &errors, directions, t, &mut tracks)?;
+        }
+        let kind = Kind::Space {
+            // The secondary calibrator is observed in the target's band.
+            sefd_jy: [
+                spec.sefd_jy,
+                spec.calibrator_sefd_jy.unwrap_or(spec.sefd_jy),
+                spec.sefd_jy,
+            ],
+        };
+        let n_sources = directions.units.len();
+        Ok(self.planned_station(index, &spec.code, n_sources, tracks, kind))
+    }
+
+    /// Second `t` of an orbiting antenna, added to its tracks: the GCRS position, the limb
+    /// angle of each source, the eclipse and link flags and the geometric delay errors.
+    fn space_second(
+        &self,
+        spec: &SpaceSpec,
+        orbit: &Orbit,
+        errors: &GeometricErrors,
+        directions: &Directions,
+        t: u32,
+        tracks: &mut Tracks,
+    ) -> Result<(), ArrayError> {
+        let orbit_error = |source| ArrayError::Orbit {
+            code: spec.code.clone(),
+            source,
+        };
+        let ts = f64::from(t);
+        let sv = orbit.state(ts).map_err(orbit_error)?;
+        let r: Vector3<f64> = sv.position_m;
+        tracks.positions.push([r.x, r.y, r.z]);
+        let frames = self.frames.second(&self.geometric, t)?;
+        let frame = frames.truth;
+        let shadow = if spec.eclipse {
+            eclipse_flags(&r, &sun_gcrs_from_frame(&frame))
+        } else {
+            Flags::NONE
+        };
+        let mut pair = [Sight::default(); MAX_SOURCES];
+        let mut flags = [Flags::NONE; MAX_SOURCES];
+        let mut geo = [GeometricDelay::default(); MAX_SOURCES];
+        let osculating = match orbit {
+            Orbit::TwoBody(o) => *o,
+            Orbit::J2(o) => o.osculating_at(ts).map_err(orbit_error)?,
+        };
+        for (k, u) in directions.units.iter().enumerate() {
+            let d = errors
+                .space_delay_with(ts, &osculating, &r, u, &directions.apriori[k], || {
+                    Ok(GeometricErrors::eop_rotation_error_from(
+                        &frames.truth.itrs_to_gcrs,
+                        &frames.apriori_itrs_to_gcrs,
+                    ))
+                })
+                .map_err(|source| ArrayError::Geometric {
                     code: spec.code.clone(),
                     source,
                 })?;
-                let r: Vector3<f64> = sv.position_m;
-                positions.push([r.x, r.y, r.z]);
-                let frames = self.frames.second(&self.geometric, t)?;
-                let frame = frames.truth;
-                let shadow = if spec.eclipse {
-                    eclipse_flags(&r, &sun_gcrs_from_frame(&frame))
-                } else {
-                    Flags::NONE
-                };
-                let mut pair = [Sight::default(); MAX_SOURCES];
-                let mut flags = [Flags::NONE; MAX_SOURCES];
-                let mut geo = [GeometricDelay::default(); MAX_SOURCES];
-                let osculating = match &orbit {
-                    Orbit::TwoBody(o) => *o,
-                    Orbit::J2(o) => o.osculating_at(ts).map_err(|source| ArrayError::Orbit {
-                        code: spec.code.clone(),
-                        source,
-                    })?,
-                };
-                for (k, u) in units.iter().enumerate() {
-                    let d = errors
-                        .space_delay_with(ts, &osculating, &r, u, &apriori[k], || {
-                            Ok(GeometricErrors::eop_rotation_error_from(
-                                &frames.truth.itrs_to_gcrs,
-                                &frames.apriori_itrs_to_gcrs,
-                            ))
-                        })
-                        .map_err(geo_err)?;
-                    geo[k] = GeometricDelay {
-                        station_position_s: 0.0,
-                        earth_orientation_s: d.eop_s,
-                        orbit_determination_s: d.orbit_determination_s,
-                        source_position_s: d.source_direction_s,
-                    };
-                    pair[k] = Sight {
-                        azimuth_rad: 0.0,
-                        elevation_rad: limb_angle_rad(&r, u),
-                    };
-                    flags[k] = shadow;
-                    if let Some(link) = &spec.link {
-                        flags[k] |= link.flags(&r, u, &frame);
-                    }
-                }
-                sights.push(pair);
-                constraints.push(flags);
-                geometric.push(geo);
+            geo[k] = GeometricDelay {
+                station_position_s: 0.0,
+                earth_orientation_s: d.eop_s,
+                orbit_determination_s: d.orbit_determination_s,
+                source_position_s: d.source_direction_s,
+            };
+            pair[k] = Sight {
+                azimuth_rad: 0.0,
+                elevation_rad: limb_angle_rad(&r, u),
+            };
+            flags[k] = shadow;
+            if let Some(link) = &spec.link {
+                flags[k] |= link.flags(&r, u, &frame);
             }
-            Ok(Station {
-                index: index as u16,
-                code: spec.code.clone(),
-                constraints: constraints.into(),
-                geometric: geometric.into(),
-                n_sources: units.len(),
-                kind: Kind::Space {
-                    // The secondary calibrator is observed in the target's band.
-                    sefd_jy: [
-                        spec.sefd_jy,
-                        spec.calibrator_sefd_jy.unwrap_or(spec.sefd_jy),
-                        spec.sefd_jy,
-                    ],
-                },
-                schedule: cfg.schedule,
-                positions: positions.into(),
-                sights: sights.into(),
-            })
+        }
+        tracks.sights.push(pair);
+        tracks.constraints.push(flags);
+        tracks.geometric.push(geo);
+        Ok(())
+    }
+}
+
+/// The true and the a priori (correlator's) unit vectors toward each source, GCRS.
+struct Directions {
+    units: Vec<Vector3<f64>>,
+    apriori: Vec<Vector3<f64>>,
+}
+
+/// What planning works out of each second of one station, in time order.
+struct Tracks {
+    /// GCRS position, m.
+    positions: Vec<[f64; 3]>,
+    /// Azimuth and elevation (ground) or limb angle (space) of each source.
+    sights: Vec<[Sight; MAX_SOURCES]>,
+    /// The observing-constraint flags of an orbiting antenna (empty for a ground one).
+    constraints: Vec<[Flags; MAX_SOURCES]>,
+    /// The geometric delay errors of each line of sight.
+    geometric: Vec<[GeometricDelay; MAX_SOURCES]>,
+}
+
+impl Tracks {
+    fn with_capacity(seconds: usize) -> Self {
+        Tracks {
+            positions: Vec::with_capacity(seconds),
+            sights: Vec::with_capacity(seconds),
+            constraints: Vec::new(),
+            geometric: Vec::with_capacity(seconds),
         }
     }
+}
+
+/// A ground antenna's screens at its planned lines of sight, and its static draw.
+struct GroundScreens {
+    /// Zenith excess paths of the tropospheric screen, m, one per planned line of sight.
+    troposphere: Option<Vec<f64>>,
+    /// Dynamic and static TEC, one per planned line of sight.
+    ionosphere: Option<Vec<PlannedTec>>,
+    /// The per-pass static zenith excess-path error, m.
+    static_zenith_path_m: f64,
+}
+
+/// The atmosphere of every line of sight of a ground antenna, and how many of them the
+/// screens' plan holds.
+struct GroundAtmosphere {
+    lines: Vec<Atmosphere>,
+    planned: usize,
+}
+
+/// The atmosphere of every line of sight, in the plan's order (second, source): nothing
+/// below the elevation limit; the screens' values at the planned lines of sight, the static
+/// zenith path error times the Niell wet mapping function.
+fn ground_atmosphere(
+    spec: &GroundSpec,
+    latitude_rad: f64,
+    sights: &[[Sight; MAX_SOURCES]],
+    n_sources: usize,
+    screens: &GroundScreens,
+) -> GroundAtmosphere {
+    let mut lines = Vec::with_capacity(sights.len() * n_sources);
+    let mut planned = 0;
+    for pair in sights {
+        for s in &pair[..n_sources] {
+            let el = s.elevation_rad;
+            if el < spec.elevation_limit_rad || el <= 0.0 {
+                lines.push(Atmosphere::default());
+                continue;
+            }
+            let zenith = std::f64::consts::FRAC_PI_2 - el;
+            // Planned unless the elevation is not a number.
+            let at_plan = (el >= spec.elevation_limit_rad && el > 0.0).then(|| {
+                planned += 1;
+                planned - 1
+            });
+            let tec = match (&screens.ionosphere, at_plan) {
+                (Some(tec), Some(i)) => tec[i],
+                _ => PlannedTec {
+                    dynamic_el_m2: f64::NAN,
+                    static_el_m2: f64::NAN,
+                },
+            };
+            lines.push(Atmosphere {
+                airmass_excess: 1.0 / el.sin() - 1.0,
+                troposphere_dynamic_s: match (&screens.troposphere, at_plan) {
+                    (Some(path), Some(i)) => TroposphereScreen::slant_delay_s(path[i], zenith),
+                    _ => f64::NAN,
+                },
+                troposphere_static_s: screens.static_zenith_path_m
+                    * crate::niell::wet_mapping(el, latitude_rad)
+                    / SPEED_OF_LIGHT_M_S,
+                ionosphere_dynamic_tec: tec.dynamic_el_m2,
+                ionosphere_static_tec: tec.static_el_m2,
+            });
+        }
+    }
+    GroundAtmosphere { lines, planned }
 }
 
 impl Station {
