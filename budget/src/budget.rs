@@ -193,9 +193,47 @@ fn line_of_sight(i: &BudgetInputs, z_g: f64) -> [(f64, f64); 4] {
 /// unchanged (they already describe one baseline).
 pub fn compute(inputs: &BudgetInputs) -> Result<Budget, BudgetError> {
     inputs.validate()?;
-    let i = inputs;
-    let nu = i.frequency_hz;
-    let dth = i.separation_rad;
+    let nu = inputs.frequency_hz;
+    let thermal = thermal_term(inputs);
+    let terms = section_3_terms(inputs);
+    let (th_t, th_c) = (thermal.target_rad, thermal.calibrator_rad);
+    let rss_systematic_rad = rss(terms.iter().map(|t| t.rad));
+    let rss_systematic_approx = rss(terms.iter().map(|t| t.approximation_rad));
+    let rss_rad = rss_systematic_rad.hypot(th_c);
+    let rss_with_target_thermal_rad = rss_rad.hypot(th_t);
+    let [
+        dynamic_troposphere,
+        dynamic_ionosphere,
+        static_troposphere,
+        static_ionosphere,
+        baseline_error,
+        calibrator_position,
+    ] = terms;
+    Ok(Budget {
+        inputs: inputs.clone(),
+        frequency_hz: nu,
+        dynamic_troposphere,
+        dynamic_ionosphere,
+        static_troposphere,
+        static_ionosphere,
+        baseline_error,
+        calibrator_position,
+        thermal,
+        rss_systematic_rad,
+        rss_systematic_deg: rss_systematic_rad / DEG,
+        rss_systematic_approximation_deg: rss_systematic_approx / DEG,
+        rss_rad,
+        rss_deg: rss_rad / DEG,
+        rss_with_target_thermal_rad,
+        coherence: coherence(rss_rad),
+        coherence_systematic: coherence(rss_systematic_rad),
+    })
+}
+
+/// The four atmospheric terms `[(full, approx); 4]` (dtrp, dion, strp, sion) of the
+/// baseline: one line of sight for a space baseline, the two stations' combined as
+/// `sqrt(s1^2 + s2^2)` for a ground one.
+fn atmospheric_terms(i: &BudgetInputs) -> [(f64, f64); 4] {
     let z1 = 90.0 * DEG - i.elevation_rad;
     let mut atm = line_of_sight(i, z1);
     if let BaselineKind::Ground {
@@ -207,7 +245,15 @@ pub fn compute(inputs: &BudgetInputs) -> Result<Budget, BudgetError> {
             *a = (a.0.hypot(b.0), a.1.hypot(b.1));
         }
     }
-    let [dtrp, dion, strp, sion] = atm;
+    atm
+}
+
+/// The six section-3 terms in table 3-1 order: the atmospheric ones, the baseline error
+/// (eq 3-15 / 3-16) and the calibrator position (eq 3-19 / 3-20).
+fn section_3_terms(i: &BudgetInputs) -> [Term; 6] {
+    let nu = i.frequency_hz;
+    let dth = i.separation_rad;
+    let [dtrp, dion, strp, sion] = atmospheric_terms(i);
     let bl = (
         eq_3_15_baseline(
             nu,
@@ -240,54 +286,7 @@ pub fn compute(inputs: &BudgetInputs) -> Result<Budget, BudgetError> {
             i.calibrator_position_error_rad,
         ),
     );
-
-    let t = &i.thermal;
-    let sefd = t.sefd_geometric_mean_jy();
-    let (th_t, th_c) = eq_3_17_thermal_parts_jy(
-        t.eta,
-        t.bandwidth_hz,
-        sefd,
-        t.target_flux_jy,
-        t.target_scan_s,
-        t.calibrator_flux_jy,
-        t.calibrator_scan_s,
-    );
-    let th_approx = eq_3_18_thermal_approx(
-        t.bandwidth_hz,
-        sefd,
-        t.target_flux_jy,
-        t.target_scan_s,
-        t.calibrator_flux_jy,
-        t.calibrator_scan_s,
-    );
-    let thermal = ThermalTerm {
-        total: Term::new(
-            "therm",
-            "thermal noise (target and calibrator)",
-            "3-17",
-            "3-18",
-            th_t.hypot(th_c),
-            th_approx,
-            nu,
-        ),
-        target_rad: th_t,
-        calibrator_rad: th_c,
-        snr_target_scan: single_scan_snr(
-            t.eta,
-            t.target_flux_jy / sefd,
-            t.bandwidth_hz,
-            t.target_scan_s,
-        ),
-        snr_calibrator_scan: single_scan_snr(
-            t.eta,
-            t.calibrator_flux_jy / sefd,
-            t.bandwidth_hz,
-            t.calibrator_scan_s,
-        ),
-        sefd_geometric_mean_jy: sefd,
-    };
-
-    let terms = [
+    [
         Term::new(
             "dtrp",
             "dynamic troposphere",
@@ -326,36 +325,55 @@ pub fn compute(inputs: &BudgetInputs) -> Result<Budget, BudgetError> {
         ),
         Term::new("bl", "baseline error", "3-15", "3-16", bl.0, bl.1, nu),
         Term::new("ds", "calibrator position", "3-19", "3-20", ds.0, ds.1, nu),
-    ];
-    let rss_systematic_rad = rss(terms.iter().map(|t| t.rad));
-    let rss_systematic_approx = rss(terms.iter().map(|t| t.approximation_rad));
-    let rss_rad = rss_systematic_rad.hypot(th_c);
-    let rss_with_target_thermal_rad = rss_rad.hypot(th_t);
-    let [
-        dynamic_troposphere,
-        dynamic_ionosphere,
-        static_troposphere,
-        static_ionosphere,
-        baseline_error,
-        calibrator_position,
-    ] = terms;
-    Ok(Budget {
-        inputs: inputs.clone(),
-        frequency_hz: nu,
-        dynamic_troposphere,
-        dynamic_ionosphere,
-        static_troposphere,
-        static_ionosphere,
-        baseline_error,
-        calibrator_position,
-        thermal,
-        rss_systematic_rad,
-        rss_systematic_deg: rss_systematic_rad / DEG,
-        rss_systematic_approximation_deg: rss_systematic_approx / DEG,
-        rss_rad,
-        rss_deg: rss_rad / DEG,
-        rss_with_target_thermal_rad,
-        coherence: coherence(rss_rad),
-        coherence_systematic: coherence(rss_systematic_rad),
-    })
+    ]
+}
+
+/// The thermal term: eq 3-17 in full (its target and calibrator parts) beside eq 3-18,
+/// with the single-scan SNRs.
+fn thermal_term(i: &BudgetInputs) -> ThermalTerm {
+    let t = &i.thermal;
+    let sefd = t.sefd_geometric_mean_jy();
+    let (th_t, th_c) = eq_3_17_thermal_parts_jy(
+        t.eta,
+        t.bandwidth_hz,
+        sefd,
+        t.target_flux_jy,
+        t.target_scan_s,
+        t.calibrator_flux_jy,
+        t.calibrator_scan_s,
+    );
+    let th_approx = eq_3_18_thermal_approx(
+        t.bandwidth_hz,
+        sefd,
+        t.target_flux_jy,
+        t.target_scan_s,
+        t.calibrator_flux_jy,
+        t.calibrator_scan_s,
+    );
+    ThermalTerm {
+        total: Term::new(
+            "therm",
+            "thermal noise (target and calibrator)",
+            "3-17",
+            "3-18",
+            th_t.hypot(th_c),
+            th_approx,
+            i.frequency_hz,
+        ),
+        target_rad: th_t,
+        calibrator_rad: th_c,
+        snr_target_scan: single_scan_snr(
+            t.eta,
+            t.target_flux_jy / sefd,
+            t.bandwidth_hz,
+            t.target_scan_s,
+        ),
+        snr_calibrator_scan: single_scan_snr(
+            t.eta,
+            t.calibrator_flux_jy / sefd,
+            t.bandwidth_hz,
+            t.calibrator_scan_s,
+        ),
+        sefd_geometric_mean_jy: sefd,
+    }
 }
