@@ -1,5 +1,7 @@
 //! The figures of a run: `summary.json` and the printed summary table.
 
+use std::fmt::Write;
+
 use serde::Serialize;
 
 use recordings::{ScheduleTime, StationKind, SwitchingSchedule};
@@ -254,11 +256,25 @@ fn image_summary(
     }
 }
 
-/// The printed summary.
+/// The printed summary: the observation, the phases per baseline, the usable time per
+/// station and the image's figures.
 pub fn summary_text(s: &Settings, r: &RunResult) -> String {
-    use std::fmt::Write;
     let sum = summary(s, r);
     let mut out = String::new();
+    observation_text(&mut out, s, r, &sum);
+    baselines_text(&mut out, &sum);
+    stations_text(&mut out, &sum);
+    image_text(&mut out, s, r, &sum);
+    let _ = writeln!(
+        out,
+        "  run time           {:.2} s",
+        r.timing.values().sum::<f64>()
+    );
+    out
+}
+
+/// The summary's first lines: the observation, and the referencing and schedule variants.
+fn observation_text(out: &mut String, s: &Settings, r: &RunResult, sum: &Summary) {
     let _ = writeln!(
         out,
         "ARIS-RS {}: {:.1} h at {:.1} GHz, {} stations, separation {:.2} deg, cycle {} s, seed {}",
@@ -308,6 +324,10 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
             ff.target_s_without_blocks
         );
     }
+}
+
+/// The RMS target phase of every baseline, before and after phase referencing.
+fn baselines_text(out: &mut String, sum: &Summary) {
     let _ = writeln!(
         out,
         "\n  RMS target phase per baseline (deg): the 1-s fringe phase with thermal noise,"
@@ -333,6 +353,10 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
             if b.space { "   space" } else { "" }
         );
     }
+}
+
+/// The on-source time each station could use, and why the rest was flagged.
+fn stations_text(out: &mut String, sum: &Summary) {
     let _ = writeln!(out, "\n  on-source time usable per station:");
     for st in &sum.stations {
         let why: Vec<String> = st
@@ -358,6 +382,11 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
             }
         );
     }
+}
+
+/// The image's figures, and in bigradient runs those of ordinary phase referencing beside
+/// them.
+fn image_text(out: &mut String, s: &Settings, r: &RunResult, sum: &Summary) {
     let i = &sum.image;
     let _ = writeln!(
         out,
@@ -412,10 +441,4 @@ pub fn summary_text(s: &Settings, r: &RunResult) -> String {
             p.astrometric_offset_uas, i.astrometric_offset_uas
         );
     }
-    let _ = writeln!(
-        out,
-        "  run time           {:.2} s",
-        r.timing.values().sum::<f64>()
-    );
-    out
 }
