@@ -614,178 +614,220 @@ pub fn run_stage(args: &StageArgs) -> Result<()> {
     outcome
 }
 
+/// What every stage process works with: its command line, the orchestrator's commands,
+/// the run's settings, its iceoryx2 node, the number of stations and the injected fault.
+struct StageContext<'a> {
+    args: &'a StageArgs,
+    control: &'a Control,
+    s: &'a Settings,
+    ipc: &'a Ipc,
+    n: usize,
+    fault: &'a Fault,
+}
+
 fn stage(args: &StageArgs) -> Result<()> {
     let control = Control::start();
     let (s, _) = load_settings(&args.dir)?;
     let ipc = Ipc::new(&args.run_id)?;
     let n = n_stations(&s);
     let fault = Fault::from_env(&args.describe());
+    let cx = StageContext {
+        args,
+        control: &control,
+        s: &s,
+        ipc: &ipc,
+        n,
+        fault: &fault,
+    };
     match args.kind {
-        StageKind::Station => {
-            let index = args
-                .index
-                .ok_or_else(|| anyhow!("a station stage needs --index"))?;
-            let plan = stations::array::ArrayPlan::new(&pipeline::array_config(&s))?;
-            let station = plan.station(usize::from(index))?;
-            let out = ipc.publisher(Stream::Station(index), 1024)?;
-            say(&format!(
-                "ready {}",
-                serde_json::to_string(&StationReady {
-                    info: station.info(),
-                    draws: station.static_draws(),
-                    shared: plan.static_draws(),
-                })?
-            ))?;
-            control.expect("subscribe")?;
-            say("subscribed")?;
-            control.go()?;
-            for t in 0..s.duration_s {
-                stopped()?;
-                fault.at(t);
-                reached(t);
-                out.send(&station.sample(t))?;
-            }
-            out.end()?;
-        }
-        StageKind::Correlator => {
-            let out = ipc.publisher(Stream::Fringes, 64 * 1024)?;
-            say("ready")?;
-            control.expect("subscribe")?;
-            let mut inputs = (0..n as u16)
-                .map(|i| ipc.subscriber(Stream::Station(i)))
-                .collect::<Result<Vec<_>>>()?;
-            say("subscribed")?;
-            control.go()?;
-            let mut correlator = CorrelatorStage::new(&s, n)?;
-            for t in 0..s.duration_s {
-                fault.at(t);
-                reached(t);
-                let mut second = Vec::with_capacity(n);
-                for inbox in &mut inputs {
-                    let sample: StationSample = inbox.recv_message()?.ok_or_else(|| {
-                        anyhow!(
-                            "station {:?} ended at {t} s of {}",
-                            inbox.stream,
-                            s.duration_s
-                        )
-                    })?;
-                    second.push(sample);
-                }
-                out.send(&correlator.second(t, second)?)?;
-            }
-            for inbox in &mut inputs {
-                if inbox.recv()?.is_some() {
-                    bail!("{:?} sent more than {} s", inbox.stream, s.duration_s);
-                }
-            }
-            correlator.finish()?;
-            out.end()?;
-        }
-        StageKind::Calibrator => {
-            let solutions = ipc.publisher(Stream::Solutions, 16 * 1024)?;
-            let calibrated = ipc.publisher(Stream::Calibrated, 64 * 1024)?;
-            say("ready")?;
-            control.expect("subscribe")?;
-            let mut input = ipc.subscriber(Stream::Fringes)?;
-            say("subscribed")?;
-            control.go()?;
-            let mut calibrator = CalibratorStage::new(&s, &load_header(&args.dir)?)?;
-            while let Some(batch) = input.recv_message::<FringeBatch>()? {
-                fault.at(batch.t_s);
-                reached(batch.t_s);
-                let (a, b) = calibrator.batch(batch)?;
-                solutions.send(&a)?;
-                calibrated.send(&b)?;
-            }
-            let (a, b) = calibrator.finish(s.duration_s);
-            solutions.send(&a)?;
-            calibrated.send(&b)?;
-            solutions.end()?;
-            calibrated.end()?;
-        }
-        StageKind::Imager => {
-            say("ready")?;
-            control.expect("subscribe")?;
-            let header = load_header(&args.dir)?;
-            let mut inputs: Vec<Inbox> = Stream::all(n)
-                .into_iter()
-                .filter(|st| *st != Stream::Solutions)
-                .map(|st| ipc.subscriber(st))
-                .collect::<Result<_>>()?;
-            say("subscribed")?;
-            control.go()?;
-            let t0 = Instant::now();
-            let export = match &args.export {
-                Some(text) => {
-                    crate::export::ExportKinds::parse(text).map_err(|e| anyhow!("--export: {e}"))?
-                }
-                None => crate::export::ExportKinds::default(),
-            };
-            let mut taps = Taps::new(&s, &header, export.fitsidi || export.uvfits)?;
-            drain(&mut inputs, |stream, f| {
-                fault.at(f.t_s);
-                let err = |e: recordings::wire::WireError| {
-                    anyhow!("{stream:?}: {:#}", anyhow::Error::from(e))
-                };
-                match stream {
-                    Stream::Station(_) => taps
-                        .samples
-                        .add(&decode::<StationSample>(&f.bytes).map_err(err)?),
-                    Stream::Fringes => taps
-                        .fringes
-                        .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?)?,
-                    Stream::Calibrated => {
-                        let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
-                        reached(b.t_s);
-                        taps.imaging.add(&b)?;
-                    }
-                    Stream::Solutions => {}
-                }
-                Ok(())
-            })?;
-            let mut timing = BTreeMap::new();
-            timing.insert("stream_s", t0.elapsed().as_secs_f64());
-            let result = taps.finish(&s, header, timing)?;
-            crate::output::write_results_with(&args.dir, &s, &result, export)?;
-            std::fs::write(
-                args.dir.join("summary.txt"),
-                crate::report::summary_text(&s, &result),
-            )?;
-        }
-        StageKind::Recorder => {
-            say("ready")?;
-            control.expect("subscribe")?;
-            let header = load_header(&args.dir)?;
-            let mut inputs: Vec<Inbox> = Stream::all(n)
-                .into_iter()
-                .map(|st| ipc.subscriber(st))
-                .collect::<Result<_>>()?;
-            say("subscribed")?;
-            control.go()?;
-            let mut session = RecordingSession::create(
-                &args.dir.join(RECORDING),
-                &header,
-                pipeline::epoch_unix_ns(&s)?,
-            )?;
-            let outcome = drain(&mut inputs, |stream, f| {
-                fault.at(f.t_s);
-                if stream == Stream::Fringes {
-                    reached(f.t_s);
-                }
-                session.write(&Emitted {
-                    stream,
-                    seq: f.seq,
-                    t_s: f.t_s,
-                    bytes: f.bytes,
-                })
-            });
-            // Close the file in every case: what was recorded stays readable.
-            session.finish(outcome.is_ok())?;
-            outcome?;
-        }
+        StageKind::Station => station_stage(&cx)?,
+        StageKind::Correlator => correlator_stage(&cx)?,
+        StageKind::Calibrator => calibrator_stage(&cx)?,
+        StageKind::Imager => imager_stage(&cx)?,
+        StageKind::Recorder => recorder_stage(&cx)?,
     }
     say("done")?;
     Ok(())
+}
+
+/// A station process: plans its station, reports its header entry and draws, then
+/// publishes one sample per second.
+fn station_stage(cx: &StageContext) -> Result<()> {
+    let s = cx.s;
+    let index = cx
+        .args
+        .index
+        .ok_or_else(|| anyhow!("a station stage needs --index"))?;
+    let plan = stations::array::ArrayPlan::new(&pipeline::array_config(s))?;
+    let station = plan.station(usize::from(index))?;
+    let out = cx.ipc.publisher(Stream::Station(index), 1024)?;
+    say(&format!(
+        "ready {}",
+        serde_json::to_string(&StationReady {
+            info: station.info(),
+            draws: station.static_draws(),
+            shared: plan.static_draws(),
+        })?
+    ))?;
+    cx.control.expect("subscribe")?;
+    say("subscribed")?;
+    cx.control.go()?;
+    for t in 0..s.duration_s {
+        stopped()?;
+        cx.fault.at(t);
+        reached(t);
+        out.send(&station.sample(t))?;
+    }
+    out.end()
+}
+
+/// The correlator process: one fringe batch per second from one sample of every station.
+fn correlator_stage(cx: &StageContext) -> Result<()> {
+    let (s, n) = (cx.s, cx.n);
+    let out = cx.ipc.publisher(Stream::Fringes, 64 * 1024)?;
+    say("ready")?;
+    cx.control.expect("subscribe")?;
+    let mut inputs = (0..n as u16)
+        .map(|i| cx.ipc.subscriber(Stream::Station(i)))
+        .collect::<Result<Vec<_>>>()?;
+    say("subscribed")?;
+    cx.control.go()?;
+    let mut correlator = CorrelatorStage::new(s, n)?;
+    for t in 0..s.duration_s {
+        cx.fault.at(t);
+        reached(t);
+        let mut second = Vec::with_capacity(n);
+        for inbox in &mut inputs {
+            let sample: StationSample = inbox.recv_message()?.ok_or_else(|| {
+                anyhow!(
+                    "station {:?} ended at {t} s of {}",
+                    inbox.stream,
+                    s.duration_s
+                )
+            })?;
+            second.push(sample);
+        }
+        out.send(&correlator.second(t, second)?)?;
+    }
+    for inbox in &mut inputs {
+        if inbox.recv()?.is_some() {
+            bail!("{:?} sent more than {} s", inbox.stream, s.duration_s);
+        }
+    }
+    correlator.finish()?;
+    out.end()
+}
+
+/// The calibrator process: a solution batch and a calibrated batch per fringe batch, and
+/// one more of each at the end.
+fn calibrator_stage(cx: &StageContext) -> Result<()> {
+    let solutions = cx.ipc.publisher(Stream::Solutions, 16 * 1024)?;
+    let calibrated = cx.ipc.publisher(Stream::Calibrated, 64 * 1024)?;
+    say("ready")?;
+    cx.control.expect("subscribe")?;
+    let mut input = cx.ipc.subscriber(Stream::Fringes)?;
+    say("subscribed")?;
+    cx.control.go()?;
+    let mut calibrator = CalibratorStage::new(cx.s, &load_header(&cx.args.dir)?)?;
+    while let Some(batch) = input.recv_message::<FringeBatch>()? {
+        cx.fault.at(batch.t_s);
+        reached(batch.t_s);
+        let (a, b) = calibrator.batch(batch)?;
+        solutions.send(&a)?;
+        calibrated.send(&b)?;
+    }
+    let (a, b) = calibrator.finish(cx.s.duration_s);
+    solutions.send(&a)?;
+    calibrated.send(&b)?;
+    solutions.end()?;
+    calibrated.end()
+}
+
+/// The imager process: every stream but the solutions into the taps, then the results
+/// folder's files, the exchange files asked for and the summary text.
+fn imager_stage(cx: &StageContext) -> Result<()> {
+    let s = cx.s;
+    say("ready")?;
+    cx.control.expect("subscribe")?;
+    let header = load_header(&cx.args.dir)?;
+    let mut inputs: Vec<Inbox> = Stream::all(cx.n)
+        .into_iter()
+        .filter(|st| *st != Stream::Solutions)
+        .map(|st| cx.ipc.subscriber(st))
+        .collect::<Result<_>>()?;
+    say("subscribed")?;
+    cx.control.go()?;
+    let t0 = Instant::now();
+    let export = match &cx.args.export {
+        Some(text) => {
+            crate::export::ExportKinds::parse(text).map_err(|e| anyhow!("--export: {e}"))?
+        }
+        None => crate::export::ExportKinds::default(),
+    };
+    let mut taps = Taps::new(s, &header, export.fitsidi || export.uvfits)?;
+    drain(&mut inputs, |stream, f| {
+        cx.fault.at(f.t_s);
+        let err =
+            |e: recordings::wire::WireError| anyhow!("{stream:?}: {:#}", anyhow::Error::from(e));
+        match stream {
+            Stream::Station(_) => taps
+                .samples
+                .add(&decode::<StationSample>(&f.bytes).map_err(err)?),
+            Stream::Fringes => taps
+                .fringes
+                .add(&decode::<FringeBatch>(&f.bytes).map_err(err)?)?,
+            Stream::Calibrated => {
+                let b = decode::<CalibratedBatch>(&f.bytes).map_err(err)?;
+                reached(b.t_s);
+                taps.imaging.add(&b)?;
+            }
+            Stream::Solutions => {}
+        }
+        Ok(())
+    })?;
+    let mut timing = BTreeMap::new();
+    timing.insert("stream_s", t0.elapsed().as_secs_f64());
+    let result = taps.finish(s, header, timing)?;
+    crate::output::write_results_with(&cx.args.dir, s, &result, export)?;
+    std::fs::write(
+        cx.args.dir.join("summary.txt"),
+        crate::report::summary_text(s, &result),
+    )?;
+    Ok(())
+}
+
+/// The recorder process: every stream into the run's MCAP file, which is closed (and stays
+/// readable) whatever happens.
+fn recorder_stage(cx: &StageContext) -> Result<()> {
+    say("ready")?;
+    cx.control.expect("subscribe")?;
+    let header = load_header(&cx.args.dir)?;
+    let mut inputs: Vec<Inbox> = Stream::all(cx.n)
+        .into_iter()
+        .map(|st| cx.ipc.subscriber(st))
+        .collect::<Result<_>>()?;
+    say("subscribed")?;
+    cx.control.go()?;
+    let mut session = RecordingSession::create(
+        &cx.args.dir.join(RECORDING),
+        &header,
+        pipeline::epoch_unix_ns(cx.s)?,
+    )?;
+    let outcome = drain(&mut inputs, |stream, f| {
+        cx.fault.at(f.t_s);
+        if stream == Stream::Fringes {
+            reached(f.t_s);
+        }
+        session.write(&Emitted {
+            stream,
+            seq: f.seq,
+            t_s: f.t_s,
+            bytes: f.bytes,
+        })
+    });
+    // Close the file in every case: what was recorded stays readable.
+    session.finish(outcome.is_ok())?;
+    outcome
 }
 
 /// A running stage process.
@@ -1022,10 +1064,69 @@ pub fn run_live(
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.subsec_nanos());
-    let run_id = format!("{}x{nanos:x}", std::process::id());
-    let exe = std::env::current_exe().context("finding the aris executable")?;
+    let run = Launch {
+        exe: std::env::current_exe().context("finding the aris executable")?,
+        run_id: format!("{}x{nanos:x}", std::process::id()),
+        dir,
+        export,
+    };
+    let (tx, rx) = unbounded::<Said>();
+    let mut procs: Vec<StageProcess> = Vec::new();
+    let spawned = stage_list(s)
+        .into_iter()
+        .enumerate()
+        .try_for_each(|(k, stage)| {
+            interrupt::check()?;
+            procs.push(run.spawn(k, stage, &tx)?);
+            Ok(())
+        });
+    drop(tx);
+    let bar = crate::threads::progress_bar(s.duration_s, progress);
+    let outcome = spawned
+        .and_then(|()| orchestrate(s, config_toml, &run.dir, &mut procs, &rx, &bar))
+        .and_then(|()| {
+            for p in &mut procs {
+                let status = p.child.wait()?;
+                if !status.success() {
+                    bail!("the {} process exited with {status}", p.name);
+                }
+            }
+            // A signal after the last stage ended still stops the run.
+            Ok(interrupt::check()?)
+        });
+    bar.finish_and_clear();
+    match outcome {
+        Ok(()) => {
+            remove_run(&run.run_id)?;
+            let summary = std::fs::read_to_string(run.dir.join("summary.txt")).unwrap_or_default();
+            std::fs::remove_file(run.dir.join("summary.txt")).ok();
+            std::fs::remove_file(run.dir.join("header.json")).ok();
+            staging.commit()?;
+            Ok(summary)
+        }
+        Err(e) => {
+            stop_stages(&mut procs);
+            remove_run(&run.run_id).ok();
+            let note = keep_failed_recording(&run.dir, out);
+            // The signal, not what it made a stage say, is the reason.
+            if let Err(stop) = interrupt::check() {
+                return Err(stop.with_note(note).into());
+            }
+            Err(anyhow!("live run failed: {e:#}{note}"))
+        }
+    }
+}
+
+/// One stage process to start: its kind, its station index (a station) and its name in
+/// messages.
+type StageEntry = (StageKind, Option<u16>, String);
+
+/// The stage processes of a run, in the order the orchestrator expects: the stations, the
+/// correlator, the calibrator, the imager (second to last: [`orchestrate`] finds it there)
+/// and the recorder.
+fn stage_list(s: &Settings) -> Vec<StageEntry> {
     let n = n_stations(s);
-    let mut kinds: Vec<(StageKind, Option<u16>, String)> = (0..n as u16)
+    let mut kinds: Vec<StageEntry> = (0..n as u16)
         .map(|i| {
             let code = s
                 .ground_stations
@@ -1044,102 +1145,88 @@ pub fn run_live(
     kinds.push((StageKind::Calibrator, None, "calibrator".into()));
     kinds.push((StageKind::Imager, None, "imager".into()));
     kinds.push((StageKind::Recorder, None, "recorder".into()));
+    kinds
+}
 
-    let (tx, rx) = unbounded::<Said>();
-    let mut procs: Vec<StageProcess> = Vec::new();
-    let spawned = (|| -> Result<()> {
-        for (k, (kind, index, name)) in kinds.iter().enumerate() {
-            interrupt::check()?;
-            let mut cmd = Command::new(&exe);
-            cmd.arg("stage")
-                .arg("--kind")
-                .arg(format!("{kind:?}").to_lowercase())
-                .arg("--run-id")
-                .arg(&run_id)
-                .arg("--dir")
-                .arg(&dir)
-                .stdin(Stdio::piped())
-                .stdout(Stdio::piped())
-                .stderr(Stdio::inherit());
-            if let Some(i) = index {
-                cmd.arg("--index").arg(i.to_string());
-            }
-            if *kind == StageKind::Imager && export.any() {
-                cmd.arg("--export").arg(export.to_arg());
-            }
-            let mut child = cmd
-                .spawn()
-                .with_context(|| format!("starting the {name} process"))?;
-            let stdout = child
-                .stdout
-                .take()
-                .ok_or_else(|| anyhow!("no stdout of {name}"))?;
-            let tx = tx.clone();
-            std::thread::spawn(move || {
-                for line in BufReader::new(stdout).lines() {
-                    let Ok(line) = line else { break };
-                    if tx.send(Said::Line(k, line)).is_err() {
-                        return;
-                    }
-                }
-                let _ = tx.send(Said::Closed(k));
-            });
-            procs.push(StageProcess {
-                name: name.clone(),
-                stdin: child.stdin.take(),
-                child,
-                done: false,
-            });
+/// What every stage process of a run is started with.
+struct Launch {
+    /// This executable.
+    exe: PathBuf,
+    /// The run's identifier.
+    run_id: String,
+    /// The run's staging folder.
+    dir: PathBuf,
+    /// The imager's exchange files.
+    export: crate::export::ExportKinds,
+}
+
+impl Launch {
+    /// Start stage process `k` (`aris stage ...`), with a thread that forwards the lines it
+    /// prints to `tx`.
+    fn spawn(
+        &self,
+        k: usize,
+        (kind, index, name): StageEntry,
+        tx: &crossbeam_channel::Sender<Said>,
+    ) -> Result<StageProcess> {
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg("stage")
+            .arg("--kind")
+            .arg(format!("{kind:?}").to_lowercase())
+            .arg("--run-id")
+            .arg(&self.run_id)
+            .arg("--dir")
+            .arg(&self.dir)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
+        if let Some(i) = index {
+            cmd.arg("--index").arg(i.to_string());
         }
-        Ok(())
-    })();
-    drop(tx);
-    let bar = crate::threads::progress_bar(s.duration_s, progress);
-    let outcome = spawned
-        .and_then(|()| orchestrate(s, config_toml, &dir, &mut procs, &rx, &bar))
-        .and_then(|()| {
-            for p in &mut procs {
-                let status = p.child.wait()?;
-                if !status.success() {
-                    bail!("the {} process exited with {status}", p.name);
+        if kind == StageKind::Imager && self.export.any() {
+            cmd.arg("--export").arg(self.export.to_arg());
+        }
+        let mut child = cmd
+            .spawn()
+            .with_context(|| format!("starting the {name} process"))?;
+        let stdout = child
+            .stdout
+            .take()
+            .ok_or_else(|| anyhow!("no stdout of {name}"))?;
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                if tx.send(Said::Line(k, line)).is_err() {
+                    return;
                 }
             }
-            // A signal after the last stage ended still stops the run.
-            Ok(interrupt::check()?)
+            let _ = tx.send(Said::Closed(k));
         });
-    bar.finish_and_clear();
-    match outcome {
-        Ok(()) => {
-            remove_run(&run_id)?;
-            let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap_or_default();
-            std::fs::remove_file(dir.join("summary.txt")).ok();
-            std::fs::remove_file(dir.join("header.json")).ok();
-            staging.commit()?;
-            Ok(summary)
+        Ok(StageProcess {
+            name,
+            stdin: child.stdin.take(),
+            child,
+            done: false,
+        })
+    }
+}
+
+/// Tell every stage to abort, give them [`GRACE`] to exit, then kill what is left.
+fn stop_stages(procs: &mut [StageProcess]) {
+    for p in procs.iter_mut() {
+        p.tell("abort");
+        p.stdin = None;
+    }
+    let deadline = Instant::now() + GRACE;
+    for p in procs.iter_mut() {
+        while Instant::now() < deadline && matches!(p.child.try_wait(), Ok(None)) {
+            std::thread::sleep(Duration::from_millis(20));
         }
-        Err(e) => {
-            for p in &mut procs {
-                p.tell("abort");
-                p.stdin = None;
-            }
-            let deadline = Instant::now() + GRACE;
-            for p in &mut procs {
-                while Instant::now() < deadline && matches!(p.child.try_wait(), Ok(None)) {
-                    std::thread::sleep(Duration::from_millis(20));
-                }
-                if matches!(p.child.try_wait(), Ok(None)) {
-                    p.child.kill().ok();
-                }
-                p.child.wait().ok();
-            }
-            remove_run(&run_id).ok();
-            let note = keep_failed_recording(&dir, out);
-            // The signal, not what it made a stage say, is the reason.
-            if let Err(stop) = interrupt::check() {
-                return Err(stop.with_note(note).into());
-            }
-            Err(anyhow!("live run failed: {e:#}{note}"))
+        if matches!(p.child.try_wait(), Ok(None)) {
+            p.child.kill().ok();
         }
+        p.child.wait().ok();
     }
 }
 
@@ -1230,31 +1317,24 @@ fn orchestrate(
     let timeout = stage_timeout();
     // A stage that has not spoken for this long (several heartbeats) is not running.
     let silence = (timeout / 2).clamp(HEARTBEAT * 3, Duration::from_secs(2));
-    let n = n_stations(s);
-    let mut ready: BTreeMap<usize, Option<StationReady>> = BTreeMap::new();
-    let mut subscribed = vec![false; procs.len()];
-    let mut done = 0usize;
-    let mut phase = 0; // 0 ready, 1 subscribed, 2 streaming
-    let mut watch: Vec<Watch> = procs
-        .iter()
-        .map(|_| Watch {
-            at: None,
-            waiting: false,
-            heard: Instant::now(),
-        })
-        .collect();
-    let mut advanced = Instant::now();
-    let imager = procs.len() - 2;
+    let mut run = Watched::new(s, config_toml, dir, procs.len());
     loop {
         interrupt::check()?;
         let said = match rx.recv_timeout(TICK) {
             Ok(x) => x,
             Err(RecvTimeoutError::Timeout) => {
-                if advanced.elapsed() >= timeout {
+                if run.advanced.elapsed() >= timeout {
                     bail!(
                         "no progress for {:.0} s: a stage hangs: {}",
                         timeout.as_secs_f64(),
-                        hung(phase, procs, &ready, &subscribed, &watch, silence)
+                        hung(
+                            run.phase,
+                            procs,
+                            &run.ready,
+                            &run.subscribed,
+                            &run.watch,
+                            silence
+                        )
                     );
                 }
                 continue;
@@ -1269,83 +1349,148 @@ fn orchestrate(
                 }
             }
             Said::Line(k, line) => {
-                watch[k].heard = Instant::now();
-                let (word, rest) = line.split_once(' ').unwrap_or((line.as_str(), ""));
-                if word != "progress" {
-                    advanced = Instant::now();
-                }
-                match word {
-                    "ready" => {
-                        let info = if k < n {
-                            Some(serde_json::from_str::<StationReady>(rest).with_context(|| {
-                                format!("the {} process sent a bad ready line", procs[k].name)
-                            })?)
-                        } else {
-                            None
-                        };
-                        ready.insert(k, info);
-                        if ready.len() == procs.len() {
-                            let mut infos = Vec::new();
-                            let mut draws = Vec::new();
-                            let mut shared = Vec::new();
-                            for r in ready.values_mut().filter_map(Option::take) {
-                                infos.push(r.info);
-                                draws.extend(r.draws);
-                                shared = r.shared;
-                            }
-                            let header = pipeline::run_header(
-                                s,
-                                config_toml,
-                                infos,
-                                shared.into_iter().chain(draws).collect(),
-                            );
-                            std::fs::write(
-                                dir.join("header.json"),
-                                serde_json::to_string(&header)?,
-                            )?;
-                            phase = 1;
-                            for p in procs.iter_mut() {
-                                p.tell("subscribe");
-                            }
-                        }
-                    }
-                    "subscribed" => {
-                        subscribed[k] = true;
-                        if subscribed.iter().all(|&x| x) {
-                            phase = 2;
-                            for p in procs.iter_mut() {
-                                p.tell("go");
-                            }
-                        }
-                    }
-                    "progress" => {
-                        let mut parts = rest.split_whitespace();
-                        let t = parts.next().and_then(|t| t.parse::<u64>().ok());
-                        let w = &mut watch[k];
-                        if t > w.at {
-                            w.at = t;
-                            advanced = Instant::now();
-                            if k == imager
-                                && let Some(t) = t
-                            {
-                                bar.set_position(t);
-                            }
-                        }
-                        w.waiting = parts.next() == Some("waiting");
-                    }
-                    "done" => {
-                        procs[k].done = true;
-                        done += 1;
-                        if done == procs.len() {
-                            return Ok(());
-                        }
-                    }
-                    _ => bail!(
-                        "the {} process said something unexpected: {line}",
-                        procs[k].name
-                    ),
+                if run.heard(k, &line, procs, bar)? {
+                    return Ok(());
                 }
             }
         }
+    }
+}
+
+/// What the orchestrator knows of the run it watches.
+struct Watched<'a> {
+    s: &'a Settings,
+    config_toml: &'a str,
+    dir: &'a Path,
+    /// Number of stations (the first processes).
+    n: usize,
+    /// The stages that said `ready`, with a station's header entry and draws.
+    ready: BTreeMap<usize, Option<StationReady>>,
+    /// The stages that said `subscribed`.
+    subscribed: Vec<bool>,
+    /// How many said `done`.
+    done: usize,
+    /// 0 ready, 1 subscribed, 2 streaming.
+    phase: u8,
+    watch: Vec<Watch>,
+    /// When the run last moved on (a handshake line, or a stage's second advancing).
+    advanced: Instant,
+    /// The imager's position in the process list (its progress drives the bar).
+    imager: usize,
+}
+
+impl<'a> Watched<'a> {
+    fn new(s: &'a Settings, config_toml: &'a str, dir: &'a Path, n_procs: usize) -> Self {
+        Watched {
+            s,
+            config_toml,
+            dir,
+            n: n_stations(s),
+            ready: BTreeMap::new(),
+            subscribed: vec![false; n_procs],
+            done: 0,
+            phase: 0,
+            watch: (0..n_procs)
+                .map(|_| Watch {
+                    at: None,
+                    waiting: false,
+                    heard: Instant::now(),
+                })
+                .collect(),
+            advanced: Instant::now(),
+            imager: n_procs - 2,
+        }
+    }
+
+    /// Stage `k` said `line`; true once every stage is done.
+    fn heard(
+        &mut self,
+        k: usize,
+        line: &str,
+        procs: &mut [StageProcess],
+        bar: &indicatif::ProgressBar,
+    ) -> Result<bool> {
+        self.watch[k].heard = Instant::now();
+        let (word, rest) = line.split_once(' ').unwrap_or((line, ""));
+        if word != "progress" {
+            self.advanced = Instant::now();
+        }
+        match word {
+            "ready" => self.ready(k, rest, procs)?,
+            "subscribed" => {
+                self.subscribed[k] = true;
+                if self.subscribed.iter().all(|&x| x) {
+                    self.phase = 2;
+                    for p in procs.iter_mut() {
+                        p.tell("go");
+                    }
+                }
+            }
+            "progress" => {
+                let mut parts = rest.split_whitespace();
+                let t = parts.next().and_then(|t| t.parse::<u64>().ok());
+                let w = &mut self.watch[k];
+                if t > w.at {
+                    w.at = t;
+                    self.advanced = Instant::now();
+                    if k == self.imager
+                        && let Some(t) = t
+                    {
+                        bar.set_position(t);
+                    }
+                }
+                w.waiting = parts.next() == Some("waiting");
+            }
+            "done" => {
+                procs[k].done = true;
+                self.done += 1;
+                return Ok(self.done == procs.len());
+            }
+            _ => bail!(
+                "the {} process said something unexpected: {line}",
+                procs[k].name
+            ),
+        }
+        Ok(false)
+    }
+
+    /// Stage `k` is ready (a station with its header entry and draws in `rest`); once every
+    /// stage is, the run header goes to `header.json` and every stage is told to subscribe.
+    fn ready(&mut self, k: usize, rest: &str, procs: &mut [StageProcess]) -> Result<()> {
+        let info =
+            if k < self.n {
+                Some(serde_json::from_str::<StationReady>(rest).with_context(|| {
+                    format!("the {} process sent a bad ready line", procs[k].name)
+                })?)
+            } else {
+                None
+            };
+        self.ready.insert(k, info);
+        if self.ready.len() < procs.len() {
+            return Ok(());
+        }
+        let mut infos = Vec::new();
+        let mut draws = Vec::new();
+        let mut shared = Vec::new();
+        for r in self.ready.values_mut().filter_map(Option::take) {
+            infos.push(r.info);
+            draws.extend(r.draws);
+            shared = r.shared;
+        }
+        let header = pipeline::run_header(
+            self.s,
+            self.config_toml,
+            infos,
+            shared.into_iter().chain(draws).collect(),
+        );
+        std::fs::write(
+            self.dir.join("header.json"),
+            serde_json::to_string(&header)?,
+        )?;
+        self.phase = 1;
+        for p in procs.iter_mut() {
+            p.tell("subscribe");
+        }
+        Ok(())
     }
 }
