@@ -15,6 +15,9 @@
 //! * [`extrapolation`] fits eq 5-1, `S(nu, B) = S0 exp(-2 (pi nu B delta / c)^2)`, per band and
 //!   extrapolates it with `delta ~ nu^-alpha`, `S0 ~ nu^-beta` (fitted between S and X band) to
 //!   another frequency and a space baseline ([`predict`]).
+//! * [`sexagesimal`] reads the positions as the files write them ("06:30:00", "-00d30m00s"),
+//!   sign apart from magnitude; the configuration of the `aris` command reads its positions
+//!   with it too.
 //! * [`sky`] has angular separations and a declination-sorted index ([`SkyIndex`]) for
 //!   "all sources within r of a direction".
 //! * [`probability`] is the Monte Carlo of section 5.1: the probability that a random target
@@ -37,6 +40,7 @@ pub mod extrapolation;
 pub mod probability;
 mod read;
 mod rfc;
+pub mod sexagesimal;
 pub mod sky;
 mod source;
 mod vlba;

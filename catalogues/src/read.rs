@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use crate::error::CatalogueError;
+use crate::sexagesimal::{self, Sexagesimal};
 use crate::source::{Catalogue, SkippedLine, Source};
 
 /// The catalogue formats this crate reads.
@@ -153,37 +154,10 @@ impl Sink<'_> {
     }
 }
 
-/// Parse a sexagesimal angle "a<sep>b<sep>c" with any of `seps` as separators; returns the value
-/// in units of the first field, with the sign of a leading `-` (so "-00:30:00" is -0.5).
-pub(crate) fn sexagesimal(text: &str, seps: &[char]) -> Option<f64> {
-    let t = text.trim();
-    let (negative, body) = match t.strip_prefix('-') {
-        Some(b) => (true, b),
-        None => (false, t.strip_prefix('+').unwrap_or(t)),
-    };
-    let fields: Vec<&str> = body
-        .split(|c| seps.contains(&c))
-        .filter(|s| !s.is_empty())
-        .collect();
-    if fields.is_empty() || fields.len() > 3 {
-        return None;
-    }
-    let mut value = 0.0;
-    let mut scale = 1.0;
-    for (k, f) in fields.iter().enumerate() {
-        let x: f64 = f.trim().parse().ok()?;
-        if !x.is_finite() || x < 0.0 || (k > 0 && x >= 60.0) {
-            return None;
-        }
-        value += x / scale;
-        scale *= 60.0;
-    }
-    Some(if negative { -value } else { value })
-}
-
-/// Right ascension in hours (0 to 24) to radians, or why not.
-pub(crate) fn ra_hours_to_rad(hours: Option<f64>, text: &str) -> Result<f64, String> {
-    match hours {
+/// A right ascension in hours ([`sexagesimal::parse`] with `separators`, 0 to 24 h) to
+/// radians, or why not.
+pub(crate) fn ra_hours_to_rad(text: &str, separators: &[char]) -> Result<f64, String> {
+    match sexagesimal::parse(text, separators).map(Sexagesimal::value) {
         Some(h) if (0.0..24.0).contains(&h) => Ok(h * std::f64::consts::PI / 12.0),
         _ => Err(format!(
             "right ascension \"{text}\" is not hh:mm:ss within 0-24 h"
@@ -191,9 +165,10 @@ pub(crate) fn ra_hours_to_rad(hours: Option<f64>, text: &str) -> Result<f64, Str
     }
 }
 
-/// Declination in degrees (-90 to 90) to radians, or why not.
-pub(crate) fn dec_deg_to_rad(deg: Option<f64>, text: &str) -> Result<f64, String> {
-    match deg {
+/// A declination in degrees ([`sexagesimal::parse`] with `separators`, -90 to 90 deg) to
+/// radians, or why not.
+pub(crate) fn dec_deg_to_rad(text: &str, separators: &[char]) -> Result<f64, String> {
+    match sexagesimal::parse(text, separators).map(Sexagesimal::value) {
         Some(d) if (-90.0..=90.0).contains(&d) => Ok(d.to_radians()),
         _ => Err(format!(
             "declination \"{text}\" is not dd:mm:ss within +-90 deg"

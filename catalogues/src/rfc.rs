@@ -12,7 +12,7 @@
 //! Jy); a negative flux density is an upper limit (the file's header).
 
 use crate::error::CatalogueError;
-use crate::read::{ReadOptions, Sink, dec_deg_to_rad, number, ra_hours_to_rad, sexagesimal};
+use crate::read::{ReadOptions, Sink, dec_deg_to_rad, number, ra_hours_to_rad};
 use crate::source::{BandFluxes, Flux, Source, VisibilityPoint};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -232,11 +232,9 @@ fn source_from(record: &Record, options: &ReadOptions) -> Result<Source, (usize,
         .collect();
     let missing = |key: &str| (names_line, format!("source {name}: {key}= is missing"));
     let (ra_line, ra_text) = single("RA")?.ok_or_else(|| missing("RA"))?;
-    let ra_rad = ra_hours_to_rad(sexagesimal(&ra_text, &[':', 'h', 'm', 's']), &ra_text)
-        .map_err(|e| (ra_line, e))?;
+    let ra_rad = ra_hours_to_rad(&ra_text, &[':', 'h', 'm', 's']).map_err(|e| (ra_line, e))?;
     let (dec_line, dec_text) = single("DEC")?.ok_or_else(|| missing("DEC"))?;
-    let dec_rad = dec_deg_to_rad(sexagesimal(&dec_text, &[':', 'd', '\'', '"']), &dec_text)
-        .map_err(|e| (dec_line, e))?;
+    let dec_rad = dec_deg_to_rad(&dec_text, &[':', 'd', '\'', '"']).map_err(|e| (dec_line, e))?;
     if let Some((line, eq)) = single("EQUINOX")?
         && !eq.eq_ignore_ascii_case("J2000")
     {

@@ -11,7 +11,7 @@
 //! bands S = 2.2, C = 4.8, X = 8.6, U = 15, K = 23 GHz. A name of dashes is no name.
 
 use crate::error::CatalogueError;
-use crate::read::{ReadOptions, Sink, dec_deg_to_rad, number, ra_hours_to_rad, sexagesimal};
+use crate::read::{ReadOptions, Sink, dec_deg_to_rad, number, ra_hours_to_rad};
 use crate::source::{BandFluxes, Flux, Source, VisibilityPoint};
 
 /// The list's bands, in column order: (letter, frequency Hz).
@@ -79,8 +79,8 @@ fn source_from(line: &str, n: usize, options: &ReadOptions) -> Result<Source, St
     let Some(name) = names.first().cloned() else {
         return Err("the source has no name".to_string());
     };
-    let ra_rad = ra_hours_to_rad(sexagesimal(f[4], &['h', 'm', 's', ':']), f[4])?;
-    let dec_rad = dec_deg_to_rad(sexagesimal(f[5], &['d', '\'', '"', ':']), f[5])?;
+    let ra_rad = ra_hours_to_rad(f[4], &['h', 'm', 's', ':'])?;
+    let dec_rad = dec_deg_to_rad(f[5], &['d', '\'', '"', ':'])?;
     let ra_error_mas = Some(number(f[6], "RA error")?);
     let dec_error_mas = Some(number(f[7], "Dec error")?);
     let mut bands = Vec::new();

@@ -139,32 +139,41 @@ pub fn parse(text: &str, dimension: Dimension) -> Result<f64, QuantityError> {
     }
 }
 
-/// Parse a sexagesimal right ascension "06h00m00s" or "06:00:00" into radians.
+/// Separators of a right ascension in hours: "06h00m00s", "06:00:00".
+const HOURS: &[char] = &['h', 'm', 's', ':'];
+
+/// Separators of a declination in degrees: "+59d00m00s", "+59:00:00", "59d00'00\"".
+const DEGREES: &[char] = &['d', 'm', 's', ':', '\'', '"'];
+
+/// Parse a sexagesimal right ascension "06h00m00s" or "06:00:00" into radians (read by
+/// [`catalogues::sexagesimal::parse`]; 0 h to 24 h, no sign).
 pub fn parse_ra(text: &str) -> Result<f64, String> {
-    let parts = sexagesimal(text, &['h', 'm', 's', ':']).ok_or_else(|| {
+    let ra = catalogues::sexagesimal::parse(text, HOURS).ok_or_else(|| {
         format!(
             "\"{}\" is not a right ascension like \"06h00m00s\" or \"06:00:00\"",
             shown(text)
         )
     })?;
-    if parts.0 || !(0.0..24.0).contains(&parts.1) {
+    if ra.negative || !(0.0..24.0).contains(&ra.magnitude) {
         return Err(format!(
             "\"{}\": right ascension must be 0h to 24h",
             shown(text)
         ));
     }
-    Ok(parts.1 * std::f64::consts::PI / 12.0)
+    Ok(ra.magnitude * std::f64::consts::PI / 12.0)
 }
 
-/// Parse a sexagesimal declination "+59d00m00s" or "+59:00:00" into radians.
+/// Parse a sexagesimal declination "+59d00m00s" or "+59:00:00" into radians (read by
+/// [`catalogues::sexagesimal::parse`]; within +-90 deg).
 pub fn parse_dec(text: &str) -> Result<f64, String> {
-    let parts = sexagesimal(text, &['d', 'm', 's', ':', '\'', '"']).ok_or_else(|| {
-        format!(
-            "\"{}\" is not a declination like \"+59d00m00s\" or \"+59:00:00\"",
-            shown(text)
-        )
-    })?;
-    let deg = if parts.0 { -parts.1 } else { parts.1 };
+    let deg = catalogues::sexagesimal::parse(text, DEGREES)
+        .ok_or_else(|| {
+            format!(
+                "\"{}\" is not a declination like \"+59d00m00s\" or \"+59:00:00\"",
+                shown(text)
+            )
+        })?
+        .value();
     if !(-90.0..=90.0).contains(&deg) {
         return Err(format!(
             "\"{}\": declination must be within +-90 deg",
@@ -172,33 +181,6 @@ pub fn parse_dec(text: &str) -> Result<f64, String> {
         ));
     }
     Ok(deg.to_radians())
-}
-
-/// (negative, value in the first unit) from "a<sep>b<sep>c<sep>".
-fn sexagesimal(text: &str, seps: &[char]) -> Option<(bool, f64)> {
-    let t = text.trim();
-    let (neg, body) = match t.strip_prefix('-') {
-        Some(b) => (true, b),
-        None => (false, t.strip_prefix('+').unwrap_or(t)),
-    };
-    let fields: Vec<&str> = body
-        .split(|c| seps.contains(&c))
-        .filter(|s| !s.is_empty())
-        .collect();
-    if fields.is_empty() || fields.len() > 3 {
-        return None;
-    }
-    let mut value = 0.0;
-    let mut scale = 1.0;
-    for (k, f) in fields.iter().enumerate() {
-        let x: f64 = f.trim().parse().ok()?;
-        if x < 0.0 || (k > 0 && x >= 60.0) {
-            return None;
-        }
-        value += x / scale;
-        scale *= 60.0;
-    }
-    Some((neg, value))
 }
 
 #[cfg(test)]
@@ -248,5 +230,25 @@ mod tests {
         assert!((parse_dec("-00:30:00").unwrap() + 0.5f64.to_radians()).abs() < 1e-15);
         assert!(parse_ra("25h").is_err());
         assert!(parse_dec("+91d").is_err());
+        // A right ascension has no sign, not even on zero; a declination's sign is the whole
+        // value's.
+        for ra in ["-00h30m", "-0h"] {
+            assert!(
+                parse_ra(ra).unwrap_err().contains("must be 0h to 24h"),
+                "{ra}"
+            );
+        }
+        assert!((parse_dec("-00d30m").unwrap() + 0.5f64.to_radians()).abs() < 1e-15);
+        // A field that is not a finite number is not a position at all.
+        assert!(
+            parse_ra("inf")
+                .unwrap_err()
+                .contains("is not a right ascension")
+        );
+        assert!(
+            parse_dec("12:NaN")
+                .unwrap_err()
+                .contains("is not a declination")
+        );
     }
 }

@@ -1,0 +1,267 @@
+//! From the file as written ([`RawConfig`]) to the resolved settings of a run, in SI units,
+//! with every impossible value rejected by a message naming its key.
+//!
+//! One module per section of the file, each validating its own keys and returning its part
+//! of [`Settings`]: `observation`, `sources`, `frequency`, `bigradient`, `schedule`,
+//! `ground`, `space`, `troposphere`, `ionosphere`, `geometric` and `imaging` (in the order
+//! they are resolved, which is the order their problems are reported in). A rule that
+//! involves two sections lives in the section of the key it names, and takes what it needs
+//! of the other as an argument: the schedule the observation's length and the bigradient
+//! cadence, the ground and space antennas whether the calibrator has a frequency of its own.
+//! [`resolve`] calls them in turn and puts the parts together.
+//!
+//! The stage crates check their own parameters again when they are built. Where a rule is a
+//! stage crate's, the section calls that crate's code (the troposphere's `C_w` and grid
+//! resolution, the switching schedule, the fringe-finder slew, the tracking network, the
+//! blocked sector); where a section keeps a rule of its own (to report every key at once
+//! where the crate stops at the first problem, or where the crate's check is not callable
+//! alone), it is as strict as the crate's or stricter, and its module says so. The tests
+//! below resolve values at the edges of those rules and hand them to the crates' own
+//! checks.
+
+mod bigradient;
+mod frequency;
+mod geometric;
+mod ground;
+mod imaging;
+mod ionosphere;
+mod observation;
+mod schedule;
+mod sources;
+mod space;
+mod troposphere;
+
+use pipeline::settings::{CalibratorBand, Settings};
+
+use super::ConfigError;
+use super::quantity::{Dimension, parse, shown};
+use super::raw::RawConfig;
+
+/// Collects the first error per key while resolving.
+struct Resolver {
+    errors: Vec<ConfigError>,
+}
+
+impl Resolver {
+    /// Whether any of `keys` has been reported: a value derived from it is not checked, so
+    /// that one bad value is one problem.
+    fn failed(&self, keys: &[&str]) -> bool {
+        self.errors.iter().any(|e| match e {
+            ConfigError::Invalid { key, .. } => keys.contains(&key.as_str()),
+            _ => false,
+        })
+    }
+
+    fn fail(&mut self, key: &str, message: impl Into<String>) {
+        self.errors.push(ConfigError::Invalid {
+            key: key.to_string(),
+            message: message.into(),
+        });
+    }
+
+    fn quantity(&mut self, key: &str, text: &str, dim: Dimension) -> f64 {
+        match parse(text, dim) {
+            Ok(v) => v,
+            Err(e) => {
+                self.fail(key, e.to_string());
+                f64::NAN
+            }
+        }
+    }
+
+    /// A quantity that must lie in `range` (SI), described for the message.
+    fn ranged(
+        &mut self,
+        key: &str,
+        text: &str,
+        dim: Dimension,
+        ok: impl Fn(f64) -> bool,
+        what: &str,
+    ) -> f64 {
+        let v = self.quantity(key, text, dim);
+        if v.is_finite() && !ok(v) {
+            self.fail(key, format!("\"{}\" {what}", shown(text)));
+        }
+        v
+    }
+
+    fn whole_seconds(&mut self, key: &str, text: &str) -> u32 {
+        let v = self.ranged(key, text, Dimension::Time, |v| v > 0.0, "must be positive");
+        if !v.is_finite() || v <= 0.0 {
+            return 1;
+        }
+        if (v - v.round()).abs() > 1e-9 || v > f64::from(u32::MAX) {
+            self.fail(
+                key,
+                format!(
+                    "\"{}\" must be a whole number of seconds (the simulation samples every second)",
+                    shown(text)
+                ),
+            );
+            return 1;
+        }
+        v.round() as u32
+    }
+}
+
+/// Resolve and validate; `known_ground` lists the ground-station codes the catalogue has.
+/// Every problem is reported, each by its key.
+pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<ConfigError>> {
+    let mut r = Resolver { errors: Vec::new() };
+    let observation = observation::resolve(&mut r, &raw.observation);
+    let sources = sources::resolve(&mut r, &raw.sources);
+    let frequency = frequency::resolve(&mut r, &raw.frequency);
+    let multi_frequency = frequency.multi_frequency;
+    let bigradient = bigradient::resolve(&mut r, &raw.bigradient, multi_frequency);
+    let schedule = schedule::resolve(
+        &mut r,
+        &raw.schedule,
+        observation.duration_s,
+        bigradient.as_ref(),
+    );
+    let ground = ground::resolve(&mut r, &raw.ground, known_ground, multi_frequency);
+    let space = space::resolve(&mut r, &raw.space, &ground.stations, multi_frequency);
+    if ground.stations.len() + space.len() < 2 {
+        r.fail(
+            "ground.stations",
+            "an interferometer needs at least two stations (ground plus space)",
+        );
+    }
+    let troposphere = troposphere::resolve(&mut r, &raw.troposphere);
+    let ionosphere = ionosphere::resolve(&mut r, &raw.ionosphere);
+    let geometric = geometric::resolve(&mut r, &raw.geometric);
+    let imaging = imaging::resolve(&mut r, &raw.imaging);
+    if !r.errors.is_empty() {
+        return Err(r.errors);
+    }
+    Ok(Settings {
+        bigradient: bigradient.map(|b| b.settings(&sources.target)),
+        start_utc: observation.start_utc,
+        duration_s: observation.duration_s,
+        seed: observation.seed,
+        separation_rad: sources.separation_rad,
+        position_angle_rad: sources.position_angle_rad,
+        pair_centre_rad: sources.pair_centre_rad,
+        target: sources.target,
+        calibrator: sources.calibrator,
+        sky_frequency_hz: frequency.sky_frequency_hz,
+        bandwidth_hz: frequency.bandwidth_hz,
+        channels: frequency.channels,
+        eta: frequency.eta,
+        calibrator_band: CalibratorBand {
+            sky_frequency_hz: frequency.calibrator_sky_frequency_hz,
+            bandwidth_hz: frequency.calibrator_bandwidth_hz,
+            channels: frequency.calibrator_channels,
+            ground_sefd_zenith_jy: ground.calibrator_sefd_zenith_jy,
+            zenith_opacity: ground.calibrator_zenith_opacity,
+        },
+        schedule,
+        ground_stations: ground.stations,
+        elevation_limit_rad: ground.elevation_limit_rad,
+        ground_sefd_zenith_jy: ground.sefd_zenith_jy,
+        zenith_opacity: ground.zenith_opacity,
+        space,
+        troposphere,
+        ionosphere,
+        geometric,
+        thermal_noise: raw.noise.thermal,
+        imaging,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::{Settings, load_text};
+
+    fn accepted(text: &str) -> Settings {
+        match load_text(text, "t.toml") {
+            Ok((s, _)) => s,
+            Err(e) => panic!("{text}: {e}"),
+        }
+    }
+
+    fn refused_by(text: &str, key: &str) {
+        let e = load_text(text, "t.toml").unwrap_err().to_string();
+        assert!(e.contains(&format!("`{key}`")), "{text}: {e}");
+    }
+
+    /// What the configuration accepts at the edges of its troposphere rules, the model
+    /// accepts; just past the model's own edges, the configuration refuses by key.
+    #[test]
+    fn the_troposphere_accepted_is_the_models() {
+        for text in [
+            "c_w = 100.0",
+            "c_w = 1e-300",
+            "wind_speed = \"0.5 m/s\"\ngrid_spacing = \"0.5 m\"\ninner_scale = \"8 m\"\nouter_scale = \"8.001 m\"",
+            "wind_speed = \"200 m/s\"\ngrid_spacing = \"64 m\"\ninner_scale = \"1024 m\"",
+            "enabled = false\nc_w = 4.0",
+        ] {
+            let s = accepted(&format!("[troposphere]\n{text}\n"));
+            assert_eq!(s.troposphere.screen.validate(), Ok(()), "{text}");
+        }
+        refused_by("[troposphere]\nc_w = 100.00000001\n", "troposphere.c_w");
+        refused_by("[troposphere]\nc_w = -0.0\n", "troposphere.c_w");
+        refused_by(
+            "[troposphere]\ngrid_spacing = \"64 m\"\ninner_scale = \"1023.999 m\"\n",
+            "troposphere.grid_spacing",
+        );
+    }
+
+    /// The same for the ionosphere: its screen's resolution rule is the troposphere model's.
+    #[test]
+    fn the_ionosphere_accepted_is_the_models() {
+        for text in [
+            "enabled = true\ngrid_spacing = \"5 km\"\ninner_scale = \"80 km\"\nheight = \"50 km\"\nspeed = \"1 m/s\"",
+            "enabled = true\nc_i = \"1e-2\"\nheight = \"2000 km\"\nspeed = \"2000 m/s\"\nstatic_height = \"2000 km\"",
+            "enabled = false\nstatic_vtec_error_tecu = 100.0\nstatic_height = \"50 km\"",
+        ] {
+            let s = accepted(&format!("[ionosphere]\n{text}\n"));
+            let io = s.ionosphere.expect("on");
+            assert!(io.validate().is_ok(), "{text}");
+        }
+        refused_by(
+            "[ionosphere]\ngrid_spacing = \"5 km\"\ninner_scale = \"79.999 km\"\n",
+            "ionosphere.grid_spacing",
+        );
+    }
+
+    /// The orbits the configuration accepts are orbits (`OrbitHeights::orbit`).
+    #[test]
+    fn the_orbits_accepted_are_orbits() {
+        for text in [
+            "perigee_height = \"20000 km\"\napogee_height = \"20000 km\"",
+            "perigee_height = \"1 m\"\ninclination = \"180 deg\"",
+            "inclination = \"0 deg\"\nraan = \"-400 deg\"\nargument_of_perigee = \"720 deg\"",
+        ] {
+            let s = accepted(&format!("[[space]]\n{text}\n"));
+            assert!(s.space[0].elements.orbit().is_ok(), "{text}");
+        }
+        refused_by(
+            "[[space]]\nperigee_height = \"20000.001 km\"\napogee_height = \"20000 km\"\n",
+            "space[0].perigee_height",
+        );
+    }
+
+    /// The images the configuration accepts at the edges of its rules, the imager builds.
+    #[test]
+    fn the_images_accepted_the_imager_builds() {
+        let s = accepted(
+            "[imaging]\npixels = 16\nclean_box = 8\nloop_gain = 1.0\nmax_iterations = 0\n",
+        );
+        let im = &s.imaging;
+        let config = imager::ImagerConfig {
+            pixels: im.pixels,
+            pixel_size_rad: im.pixel_size_rad,
+            clean_box_pixels: im.clean_box,
+            loop_gain: im.loop_gain,
+            max_iterations: im.max_iterations,
+            threshold_jy: None,
+            weighting: imager::Weighting::Uniform,
+        };
+        assert!(imager::Imager::new(config).is_ok());
+        refused_by(
+            "[imaging]\npixels = 16\nclean_box = 9\n",
+            "imaging.clean_box",
+        );
+    }
+}
