@@ -1,5 +1,5 @@
 //! The configuration file as written: TOML tables of strings with units, exactly mirroring
-//! `default.toml`. Unknown keys are rejected here; meaning is given in `resolve.rs`.
+//! `default.toml`. Unknown keys are rejected here; meaning is given in `resolve/`.
 
 use serde::{Deserialize, Serialize};
 

@@ -5,10 +5,11 @@
 //! of [`Settings`]: `observation`, `sources`, `frequency`, `bigradient`, `schedule`,
 //! `ground`, `space`, `troposphere`, `ionosphere`, `geometric` and `imaging` (in the order
 //! they are resolved, which is the order their problems are reported in). A rule that
-//! involves two sections lives in the section of the key it names, and takes what it needs
-//! of the other as an argument: the schedule the observation's length and the bigradient
-//! cadence, the ground and space antennas whether the calibrator has a frequency of its own.
-//! [`resolve`] calls them in turn and puts the parts together.
+//! involves two sections lives in one of them, which takes what it needs of the other as an
+//! argument: the schedule takes the observation's length and the bigradient cadence (the
+//! bigradient solution interval must span two secondary scans), the bigradient, ground and
+//! space sections whether the calibrator has a frequency of its own. [`resolve`] calls them
+//! in turn, counts the antennas (ground plus space), and puts the parts together.
 //!
 //! The stage crates check their own parameters again when they are built. Where a rule is a
 //! stage crate's, the section calls that crate's code (the troposphere's `C_w` and grid
@@ -37,7 +38,7 @@ use super::ConfigError;
 use super::quantity::{Dimension, parse, shown};
 use super::raw::RawConfig;
 
-/// Collects the first error per key while resolving.
+/// Collects every problem found while resolving, each by its key.
 struct Resolver {
     errors: Vec<ConfigError>,
 }
@@ -52,6 +53,7 @@ impl Resolver {
         })
     }
 
+    /// Report a problem with `key`.
     fn fail(&mut self, key: &str, message: impl Into<String>) {
         self.errors.push(ConfigError::Invalid {
             key: key.to_string(),
@@ -59,6 +61,7 @@ impl Resolver {
         });
     }
 
+    /// A quantity in `dim`, SI; NaN (and a problem reported) if it is not one.
     fn quantity(&mut self, key: &str, text: &str, dim: Dimension) -> f64 {
         match parse(text, dim) {
             Ok(v) => v,
@@ -69,7 +72,8 @@ impl Resolver {
         }
     }
 
-    /// A quantity that must lie in `range` (SI), described for the message.
+    /// A quantity that `ok` must accept (SI), `what` saying what it must be for the message;
+    /// NaN if it is not a quantity in `dim`.
     fn ranged(
         &mut self,
         key: &str,
@@ -85,6 +89,7 @@ impl Resolver {
         v
     }
 
+    /// A positive whole number of seconds; 1 (and a problem reported) if it is not one.
     fn whole_seconds(&mut self, key: &str, text: &str) -> u32 {
         let v = self.ranged(key, text, Dimension::Time, |v| v > 0.0, "must be positive");
         if !v.is_finite() || v <= 0.0 {

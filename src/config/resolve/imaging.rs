@@ -1,0 +1,87 @@
+//! `[imaging]`: the image and its CLEAN (section 4.2.1).
+//!
+//! The imager checks its own configuration when it is built (`imager::Imager::new`, which
+//! also allocates the grid, so it is not called here): a power of two of at least
+//! [`imager::MIN_PIXELS`] pixels (the bound used here too), a positive pixel size, a CLEAN box of 1 pixel to half the
+//! image, a loop gain in (0, 1]. The rules here are the same or stricter (at most 8192
+//! pixels, at most 10^7 iterations), so that whatever this accepts, the imager accepts.
+
+use pipeline::settings::ImagingSettings;
+
+use super::Resolver;
+use crate::config::quantity::Dimension;
+use crate::config::raw::RawImaging;
+
+/// Resolve `[imaging]`.
+pub(super) fn resolve(r: &mut Resolver, im: &RawImaging) -> ImagingSettings {
+    use Dimension::*;
+    let positive = |v: f64| v > 0.0;
+    let min = imager::MIN_PIXELS as i64;
+    if !(im.pixels >= min && im.pixels <= 8192 && (im.pixels as u64).is_power_of_two()) {
+        r.fail(
+            "imaging.pixels",
+            format!("{}: must be a power of two from {min} to 8192", im.pixels),
+        );
+    }
+    let pixels_ok = !r.failed(&["imaging.pixels"]);
+    if !(im.clean_box >= 1 && (im.clean_box <= im.pixels / 2 || !pixels_ok)) {
+        r.fail(
+            "imaging.clean_box",
+            format!(
+                "{}: must be from 1 to half the image ({} pixels)",
+                im.clean_box,
+                im.pixels / 2
+            ),
+        );
+    }
+    if !(im.loop_gain > 0.0 && im.loop_gain <= 1.0) {
+        r.fail(
+            "imaging.loop_gain",
+            format!("{}: must be in (0, 1]", im.loop_gain),
+        );
+    }
+    if !(0..=10_000_000).contains(&im.max_iterations) {
+        r.fail(
+            "imaging.max_iterations",
+            format!("{}: must be 0 to 10000000", im.max_iterations),
+        );
+    }
+    let uniform = match im.weighting.as_str() {
+        "uniform" => true,
+        "natural" => false,
+        other => {
+            r.fail(
+                "imaging.weighting",
+                format!("\"{other}\": must be \"uniform\" or \"natural\""),
+            );
+            true
+        }
+    };
+    let space_baselines_only = match im.baselines.as_str() {
+        "all" => false,
+        "space" => true,
+        other => {
+            r.fail(
+                "imaging.baselines",
+                format!("\"{other}\": must be \"all\" or \"space\""),
+            );
+            false
+        }
+    };
+    let pixel_size_rad = r.ranged(
+        "imaging.pixel_size",
+        &im.pixel_size,
+        Angle,
+        positive,
+        "must be positive",
+    );
+    ImagingSettings {
+        pixels: im.pixels as usize,
+        pixel_size_rad,
+        clean_box: im.clean_box as usize,
+        loop_gain: im.loop_gain,
+        max_iterations: im.max_iterations as usize,
+        uniform,
+        space_baselines_only,
+    }
+}
