@@ -40,7 +40,7 @@ pub use results::{
     RunResult, SeriesPoint, StationUsage, UvPoint,
 };
 pub use settings::{
-    BigradientSettings, CalibratorBand, ImagingSettings, Settings, SourceSettings, SpaceSettings,
+    BigradientSettings, CalibratorBand, ImagingSettings, Settings, SourceSettings,
     TroposphereSettings,
 };
 pub use stages::{

@@ -1,6 +1,13 @@
 //! The resolved settings of a run: everything a run needs, validated, in SI units. The
 //! binary's configuration layer (`src/config/` of `aris`) parses and checks the file and
 //! builds these; the stage layer only reads them.
+//!
+//! Where a stage crate has a type for a part of the run, that part is the crate's type, by
+//! its own name: an orbiting antenna is a [`stations::array::SpaceSpec`], the ionosphere a
+//! [`stations::ionosphere::IonosphereParams`], the geometric errors a
+//! [`stations::geometric_errors::GeometricErrorConfig`]. A settings type of its own exists
+//! only to hold what the crate's type does not: [`TroposphereSettings`] is the crate's
+//! [`TroposphereParams`] with the on/off switch and the static zenith error.
 
 use recordings::SwitchingSchedule;
 use stations::troposphere::TroposphereParams;
@@ -22,12 +29,10 @@ pub struct SourceSettings {
     pub model: correlator::SourceModel,
 }
 
-/// One orbiting antenna, resolved: the station stage's own description.
-pub type SpaceSettings = stations::array::SpaceSpec;
-
 /// The troposphere, resolved (section 4.1.1): the dynamic screen's parameters are the
-/// stations crate's own ([`TroposphereParams`], validated by the configuration layer with the
-/// same rules), with the two settings that are not the screen's.
+/// stations crate's own ([`TroposphereParams`], which the configuration layer has checked
+/// with [`TroposphereParams::validate`]'s rules or stricter ones), with the two settings that
+/// are not the screen's.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TroposphereSettings {
     /// Dynamic screen on or off.
@@ -98,8 +103,8 @@ pub struct Settings {
     pub ground_sefd_zenith_jy: f64,
     /// Zenith opacity at the observing frequency.
     pub zenith_opacity: f64,
-    /// Orbiting antennas.
-    pub space: Vec<SpaceSettings>,
+    /// Orbiting antennas, as the station stage describes them.
+    pub space: Vec<stations::array::SpaceSpec>,
     /// Troposphere.
     pub troposphere: TroposphereSettings,
     /// The ionosphere, or `None` when both its dynamic and static parts are off.
