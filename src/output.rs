@@ -33,7 +33,7 @@ use crate::{plots, report};
 use pipeline::RunResult;
 
 /// The file that marks a folder as an aris results folder, written last. Its first line is
-/// [`MARKER_TITLE`]; each further line `file PATH` names a file aris wrote (relative path).
+/// "ARIS-RS results folder"; each further line `file PATH` names a file aris wrote (relative path).
 pub const MARKER: &str = ".aris-results";
 /// The first line of the marker file.
 const MARKER_TITLE: &str = "ARIS-RS results folder";

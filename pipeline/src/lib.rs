@@ -5,7 +5,7 @@
 //!
 //! - the resolved settings of a run ([`settings`]: [`Settings`] and its parts, in SI units;
 //!   the binary's configuration layer builds them and reports bad values by their keys);
-//! - the settings-to-stage adapters and the planning ([`plan`]: [`array_config`],
+//! - the settings-to-stage adapters and the planning ([`plan`](mod@plan): [`array_config`],
 //!   [`correlator_config`], [`plan_array`], [`plan`](plan()), [`run_header`],
 //!   [`epoch_unix_ns`]);
 //! - the stage wrappers, the stream names, the encoded message and the one output trait
