@@ -34,9 +34,6 @@ const MAX_HELD_CELLS: u64 = 400_000_000;
 /// observation's ionosphere draws ~0.6 G.
 const MAX_DRAWN_CELLS: u64 = 20_000_000_000;
 
-/// Patch x origin and its clusters (y_lo, y_hi, ny).
-type SegmentLayout = (f64, Vec<(f64, f64, usize)>);
-
 /// How many grid cells a laid-out screen has: those of its low band and of each segment's
 /// high-band patches (saturating).
 #[derive(Debug, Clone, Default)]
@@ -353,19 +350,14 @@ impl TroposphereScreen {
         let ks = 2.0 * PI / (SPLIT_CELLS * dx);
         let margin_m = MARGIN_OVER_KS / ks;
         let fade_m = FADE_CELLS * dx;
-        let pitch_m = PATCH_NX as f64 * dx - fade_m - margin_m;
-        let (wind_e, wind_n) = (
-            params.wind_toward_azimuth_rad.sin(),
-            params.wind_toward_azimuth_rad.cos(),
-        );
         let mut screen = Self {
             params: *params,
-            wind_e,
-            wind_n,
+            wind_e: params.wind_toward_azimuth_rad.sin(),
+            wind_n: params.wind_toward_azimuth_rad.cos(),
             dx,
             margin_m,
             fade_m,
-            pitch_m,
+            pitch_m: PATCH_NX as f64 * dx - fade_m - margin_m,
             x0: 0.0,
             x_min: 0.0,
             x_max: 0.0,
@@ -379,8 +371,25 @@ impl TroposphereScreen {
                 rows: Rows::default(),
             },
         };
+        let pts = screen.screen_points(plan)?;
+        screen.x_min = pts[0].0;
+        screen.x_max = pts[pts.len() - 1].0;
+        screen.x0 = screen.x_min - fade_m;
+        let (segments, per_segment) = screen.segments_for(&pts);
+        screen.segments = segments;
+        screen.low = screen.low_grid_for(&pts);
+        let cells = CellCount {
+            low: (screen.low.nx as u64).saturating_mul(screen.low.ny as u64),
+            per_segment,
+        };
+        Ok((screen, pts, cells))
+    }
 
-        // Planned points in the screen frame, sorted along the wind.
+    /// The planned points in the screen frame `(x, y, index in the plan)`, sorted along the
+    /// wind (the layout depends only on the set of points, not on the order of equal x); a
+    /// line of sight must have a finite direction below the horizon's zenith angle, an offset
+    /// finite coordinates.
+    fn screen_points(&self, plan: &PiercePlan) -> Result<Vec<ScreenPoint>, TroposphereError> {
         let mut pts: Vec<ScreenPoint> = Vec::with_capacity(plan.len());
         for (index, &(t_s, p)) in plan.points.iter().enumerate() {
             let (e, n) = match p {
@@ -399,7 +408,7 @@ impl TroposphereScreen {
                             zenith_rad,
                         });
                     }
-                    params.pierce_offset_m(azimuth_rad, zenith_rad)
+                    self.params.pierce_offset_m(azimuth_rad, zenith_rad)
                 }
                 Planned::Offset { east_m, north_m } => {
                     if !(east_m.is_finite() && north_m.is_finite() && t_s.is_finite()) {
@@ -412,23 +421,25 @@ impl TroposphereScreen {
                     (east_m, north_m)
                 }
             };
-            let (x, y) = screen.screen_xy(t_s, e, n);
+            let (x, y) = self.screen_xy(t_s, e, n);
             pts.push((x, y, index));
         }
-        // The layout depends only on the set of points, not on the order of equal x.
         pts.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        screen.x_min = pts[0].0;
-        screen.x_max = pts[pts.len() - 1].0;
-        screen.x0 = screen.x_min - fade_m;
-        let n_seg = ((screen.x_max - screen.x0) / pitch_m).floor() as usize + 1;
+        Ok(pts)
+    }
 
-        // Clusters of cross-wind positions per segment.
-        let mut layout: Vec<SegmentLayout> = Vec::with_capacity(n_seg);
-        let mut cells = CellCount::default();
+    /// The high-band segments along the wind (from `x0`, one `pitch_m` apart) and their
+    /// patches, one per cluster of the cross-wind positions of the points each segment
+    /// covers (clusters closer than two margins merge), with each segment's cell count.
+    fn segments_for(&self, pts: &[ScreenPoint]) -> (Vec<Segment>, Vec<u64>) {
+        let (dx, margin_m, pitch_m) = (self.dx, self.margin_m, self.pitch_m);
+        let n_seg = ((self.x_max - self.x0) / pitch_m).floor() as usize + 1;
+        let mut segments = Vec::with_capacity(n_seg);
+        let mut per_segment = Vec::with_capacity(n_seg);
         let mut ys: Vec<f64> = Vec::new();
         for k in 0..n_seg {
-            let a = screen.x0 + k as f64 * pitch_m;
-            let b = a + pitch_m + fade_m;
+            let a = self.x0 + k as f64 * pitch_m;
+            let b = a + pitch_m + self.fade_m;
             let lo = pts.partition_point(|p| p.0 < a);
             let hi = pts.partition_point(|p| p.0 < b);
             ys.clear();
@@ -444,25 +455,41 @@ impl TroposphereScreen {
             if clusters.is_empty() {
                 clusters.push((0.0, 0.0));
             }
-            let mut cl = Vec::with_capacity(clusters.len());
             let mut segment_cells: u64 = 0;
-            for (ylo, yhi) in clusters {
-                let need = ((yhi - ylo + margin_m) / dx).ceil().max(1.0);
-                let ny = if need > 1e9 {
-                    usize::MAX
-                } else {
-                    fast_size(need as usize).max(MIN_NY)
-                };
-                segment_cells =
-                    segment_cells.saturating_add((ny as u64).saturating_mul(PATCH_NX as u64));
-                cl.push((ylo, yhi, ny));
-            }
-            cells.per_segment.push(segment_cells);
-            layout.push((a - margin_m / 2.0, cl));
+            let patches = clusters
+                .into_iter()
+                .map(|(y_lo, y_hi)| {
+                    let need = ((y_hi - y_lo + margin_m) / dx).ceil().max(1.0);
+                    let ny = if need > 1e9 {
+                        usize::MAX
+                    } else {
+                        fast_size(need as usize).max(MIN_NY)
+                    };
+                    segment_cells =
+                        segment_cells.saturating_add((ny as u64).saturating_mul(PATCH_NX as u64));
+                    Patch {
+                        y_lo,
+                        y_hi,
+                        y_origin: 0.5 * (y_lo + y_hi) - 0.5 * ny as f64 * dx,
+                        ny,
+                        rows: Rows::default(),
+                    }
+                })
+                .collect();
+            per_segment.push(segment_cells);
+            segments.push(Segment {
+                x_origin: a - margin_m / 2.0,
+                patches,
+            });
         }
-        // Low band grid: the whole planned region plus LOW_MARGIN_OVER_L2 outer scales each way.
-        let step = LOW_BAND_CELL_RATIO * dx;
-        let low_margin = LOW_MARGIN_OVER_L2 * params.outer_scale_m;
+        (segments, per_segment)
+    }
+
+    /// The low-band grid: the whole planned region plus `LOW_MARGIN_OVER_L2` outer scales each
+    /// way, `LOW_BAND_CELL_RATIO` high-band cells a step.
+    fn low_grid_for(&self, pts: &[ScreenPoint]) -> LowGrid {
+        let step = LOW_BAND_CELL_RATIO * self.dx;
+        let low_margin = LOW_MARGIN_OVER_L2 * self.params.outer_scale_m;
         let (y_min, y_max) = pts
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
@@ -476,34 +503,16 @@ impl TroposphereScreen {
                 fast_size(need as usize)
             }
         };
-        let low_nx = cells_for(screen.x_max - screen.x_min + fade_m + pitch_m);
-        let low_ny = cells_for(y_max - y_min);
-        cells.low = (low_nx as u64).saturating_mul(low_ny as u64);
-        screen.low = LowGrid {
-            x_origin: screen.x_min - fade_m - 0.5 * low_margin,
-            y_origin: 0.5 * (y_min + y_max) - 0.5 * low_ny as f64 * step,
+        let nx = cells_for(self.x_max - self.x_min + self.fade_m + self.pitch_m);
+        let ny = cells_for(y_max - y_min);
+        LowGrid {
+            x_origin: self.x_min - self.fade_m - 0.5 * low_margin,
+            y_origin: 0.5 * (y_min + y_max) - 0.5 * ny as f64 * step,
             step,
-            nx: low_nx,
-            ny: low_ny,
+            nx,
+            ny,
             rows: Rows::default(),
-        };
-        screen.segments = layout
-            .into_iter()
-            .map(|(x_origin, cl)| Segment {
-                x_origin,
-                patches: cl
-                    .into_iter()
-                    .map(|(y_lo, y_hi, ny)| Patch {
-                        y_lo,
-                        y_hi,
-                        y_origin: 0.5 * (y_lo + y_hi) - 0.5 * ny as f64 * dx,
-                        ny,
-                        rows: Rows::default(),
-                    })
-                    .collect(),
-            })
-            .collect();
-        Ok((screen, pts, cells))
+        }
     }
 
     /// Draw the field of a laid-out screen from `seed`, keeping the rows `low` of the low grid
