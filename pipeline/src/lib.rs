@@ -6,7 +6,8 @@
 //! - the resolved settings of a run ([`settings`]: [`Settings`] and its parts, in SI units;
 //!   the binary's configuration layer builds them and reports bad values by their keys);
 //! - the settings-to-stage adapters and the planning ([`plan`]: [`array_config`],
-//!   [`correlator_config`], [`plan_array`], [`plan`](plan()), [`run_header`],
+//!   [`correlator_config`], [`plan_array`], [`plan_station_range`] (the one station planner,
+//!   on rayon, that runs and sweeps share), [`plan`](plan()), [`run_header`],
 //!   [`epoch_unix_ns`]);
 //! - the stage wrappers, the stream names, the encoded message and the one output trait
 //!   through which a transport takes the stages' messages ([`stages`]: [`CorrelatorStage`],
@@ -33,7 +34,8 @@ pub mod stages;
 pub use direct::simulate_here;
 pub use plan::{
     Planned, PlannedArray, Stop, array_config, calibrator_error_from_header, correlator_config,
-    epoch_unix_ns, plan, plan_array, plan_stations, run_header, secondary_error_from_header,
+    epoch_unix_ns, plan, plan_array, plan_station_range, plan_stations, run_header,
+    secondary_error_from_header,
 };
 pub use results::{
     BaselinePhases, BaselineSeries, KeptVisibilities, OrbitPoint, PhaseStats, ReferenceImage,

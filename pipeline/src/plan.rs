@@ -1,13 +1,15 @@
 //! From the settings to the stages: the stage crates' configurations
-//! ([`array_config`], [`correlator_config`]), the planned array (every station planned on
-//! worker threads, [`plan_array`]), the run header ([`run_header`]) and the recording's time
+//! ([`array_config`], [`correlator_config`]), the planned array ([`plan_array`]: every
+//! station planned in parallel by [`plan_station_range`], the planner runs and sweeps share),
+//! the run header ([`run_header`]) and the recording's time
 //! origin ([`epoch_unix_ns`]). Planning is done once, before samples flow
 //! (docs/ARCHITECTURE.md, "Plan once, then run").
 
-use std::thread;
+use std::ops::Range;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow};
+use rayon::prelude::*;
 
 use correlator::{CorrelatorConfig, SourceField};
 use recordings::{RunHeader, SourceInfo, SourceRole};
@@ -104,52 +106,43 @@ pub struct PlannedArray {
     pub calibrator_error_rad: (f64, f64),
 }
 
-/// Plan the array and every station; `stop` is asked before each station.
+/// Plan the array and every station (in parallel, [`plan_station_range`]); `stop` is asked
+/// before each station.
 pub fn plan_array(s: &Settings, stop: Stop) -> Result<PlannedArray> {
     let plan = ArrayPlan::new(&array_config(s)).context("planning the array")?;
-    let n = plan.len();
-    let workers = thread::available_parallelism()
-        .map_or(1, |p| p.get())
-        .clamp(1, n.max(1));
-    // Workers take the next unplanned station until none is left (the orbiting antennas,
-    // last in the list, cost differently from the ground ones); the result does not depend
-    // on which worker planned which station.
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut all: Vec<(usize, Result<Station>)> = thread::scope(|scope| {
-        let (plan, next) = (&plan, &next);
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                scope.spawn(move || {
-                    let mut done = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= n || stop().is_err() {
-                            break done;
-                        }
-                        done.push((i, plan.station(i).map_err(anyhow::Error::from)));
-                    }
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    });
-    stop()?;
-    if all.len() != n {
-        return Err(anyhow!("a station-planning thread panicked"));
-    }
-    all.sort_by_key(|(i, _)| *i);
-    let stations = all
-        .into_iter()
-        .map(|(i, r)| r.with_context(|| format!("planning station {i}")))
-        .collect::<Result<Vec<_>>>()?;
+    let stations = plan_station_range(&plan, 0..plan.len(), stop)?;
     Ok(PlannedArray {
         stations,
         shared_draws: plan.static_draws(),
         calibrator_error_rad: plan.calibrator_position_error_rad(),
     })
+}
+
+/// Plan the stations `indices` of `plan` in parallel on the current rayon thread pool (a
+/// sweep's workers, or the global pool in a run: the screens are the costly part), asking
+/// `stop` before each station. This is the one station planner: runs ([`plan_array`]) and
+/// sweeps (the binary's `src/sweep/exec.rs`, which plans the orbiting antennas of a shared
+/// array again per ODDA) both call it.
+///
+/// The stations come back in the order of `indices`, whichever thread planned which, so the
+/// result does not depend on the number of threads. Every station is planned even when one
+/// fails; then the first failure in index order is returned, as "planning station {i}" with
+/// its cause. A stop (an `Err` from `stop`, before or after the planning) comes first.
+pub fn plan_station_range(
+    plan: &ArrayPlan,
+    indices: Range<usize>,
+    stop: Stop,
+) -> Result<Vec<Station>> {
+    let planned: Vec<Result<Station>> = indices
+        .into_par_iter()
+        .map(|i| {
+            stop()?;
+            plan.station(i)
+                .with_context(|| format!("planning station {i}"))
+        })
+        .collect();
+    stop()?;
+    planned.into_iter().collect()
 }
 
 /// The run header of the configured observation: `stations` and `draws` come from the
