@@ -7,20 +7,9 @@
 //! others) to a sink; a [`Journal`] takes the outcomes into the sweep folder. [`run`] does
 //! all three on this machine; `super::mpi` spreads the units over MPI ranks.
 //!
-//! Reuse across points (the paper's: the same screens across frequency, ODDA and C_w).
-//! Simulations whose array configurations differ only in
-//! - the SEFDs and zenith opacities (the band's radiometry: the troposphere and the geometric
-//!   errors are non-dispersive, the ionosphere is carried as TEC and made dispersive by the
-//!   correlator),
-//! - `C_w` (the screen amplitude is proportional to it, [`Station::with_troposphere_scale`]),
-//! - the ODDA (it changes only the orbiting antennas),
-//!
-//! share one planned array: the ground antennas (geometry, screens, draws: nearly all of the
-//! planning) are planned once for the first of them; the orbiting antennas once per distinct
-//! ODDA (their a priori orbit enters the EOP and source-direction terms to second order, so
-//! scaling the OD error alone would not be exact). With power-of-two C_w ratios (the paper's
-//! 1, 2, 4) this is bit-identical to planning each simulation; otherwise identical to
-//! rounding (tests/sweeps.rs checks both).
+//! Simulations that can share one planned array ([`super::reuse`]: the same screens across
+//! frequency, ODDA and `C_w`) form one work unit, whose array is planned once (with
+//! `--no-reuse`, every simulation is a unit of its own).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
@@ -33,11 +22,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use stations::array::{ArrayConfig, ArrayPlan, Station};
+use stations::array::Station;
 
 use crate::config::Settings;
 
 use super::grid::{Grid, Sim};
+use super::reuse::{ArrayKey, Reference, derive, plan_reference};
 
 /// Radians to microarcseconds.
 const UAS: f64 = 180.0 / std::f64::consts::PI * 3600.0 * 1e6;
@@ -117,115 +107,6 @@ pub struct RunStats {
     pub waited_s: f64,
     /// Simulations that failed, by index (their results are missing).
     pub failed: Vec<SimFailure>,
-}
-
-/// The array configuration with the radiometry and C_w put to canonical values; with
-/// `odda`, the ODDAs kept (the orbiting antennas' key), else dropped (the array's key).
-fn reuse_key(cfg: &ArrayConfig, odda: bool) -> String {
-    let mut c = cfg.clone();
-    for g in &mut c.ground {
-        g.sefd_zenith_jy = 0.0;
-        g.zenith_opacity = 0.0;
-        g.calibrator_band = (0.0, 0.0);
-    }
-    for sp in &mut c.space {
-        sp.sefd_jy = 0.0;
-        sp.calibrator_sefd_jy = None;
-        if !odda {
-            sp.odda_m = 0.0;
-        }
-    }
-    if let Some(t) = &mut c.troposphere {
-        t.c_w = 1.0;
-    }
-    format!("{c:?}")
-}
-
-/// A planned array to derive simulations from.
-struct Reference {
-    cfg: ArrayConfig,
-    /// The ground antennas.
-    ground: Vec<Station>,
-    /// The orbiting antennas, per ODDA key.
-    space: BTreeMap<String, Vec<Station>>,
-    shared_draws: Vec<recordings::StaticDraw>,
-}
-
-/// Plan the ground antennas of `s` and the orbiting antennas of every configuration in
-/// `others` (same array key).
-fn plan_reference(s: &Settings, others: &[&Settings]) -> Result<Reference> {
-    let cfg = pipeline::array_config(s);
-    let plan = ArrayPlan::new(&cfg).context("planning the array")?;
-    let n_ground = cfg.ground.len();
-    let mut stations = (0..plan.len())
-        .into_par_iter()
-        .map(|i| {
-            plan.station(i)
-                .with_context(|| format!("planning station {i}"))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let mut space = BTreeMap::new();
-    space.insert(reuse_key(&cfg, true), stations.split_off(n_ground));
-    let mut wanted: BTreeMap<String, ArrayConfig> = BTreeMap::new();
-    for o in others {
-        let c = pipeline::array_config(o);
-        let key = reuse_key(&c, true);
-        if !space.contains_key(&key) {
-            wanted.insert(key, c);
-        }
-    }
-    let planned = wanted
-        .into_par_iter()
-        .map(|(key, c)| -> Result<(String, Vec<Station>)> {
-            let p = ArrayPlan::new(&c).context("planning the array")?;
-            let st = (n_ground..p.len())
-                .map(|i| {
-                    p.station(i)
-                        .with_context(|| format!("planning station {i}"))
-                })
-                .collect::<Result<Vec<_>>>()?;
-            Ok((key, st))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    space.extend(planned);
-    Ok(Reference {
-        cfg,
-        ground: stations,
-        space,
-        shared_draws: plan.static_draws(),
-    })
-}
-
-/// The stations of `cfg` from the reference (same array key).
-fn derive(reference: &Reference, cfg: &ArrayConfig) -> Result<Vec<Station>> {
-    let scale = match (&cfg.troposphere, &reference.cfg.troposphere) {
-        (Some(t), Some(t0)) => t.c_w / t0.c_w,
-        _ => 1.0,
-    };
-    let mut out: Vec<Station> = reference
-        .ground
-        .iter()
-        .zip(&cfg.ground)
-        .map(|(st, g)| {
-            let st = st
-                .clone()
-                .with_radiometry((g.sefd_zenith_jy, g.zenith_opacity), g.calibrator_band);
-            if scale == 1.0 {
-                st
-            } else {
-                st.with_troposphere_scale(scale)
-            }
-        })
-        .collect();
-    let space = reference
-        .space
-        .get(&reuse_key(cfg, true))
-        .ok_or_else(|| anyhow!("internal: no planned orbiting antennas for this configuration"))?;
-    out.extend(space.iter().zip(&cfg.space).map(|(st, sp)| {
-        let cal = sp.calibrator_sefd_jy.unwrap_or(sp.sefd_jy);
-        st.clone().with_radiometry((sp.sefd_jy, 0.0), (cal, 0.0))
-    }));
-    Ok(out)
 }
 
 /// Simulate one configuration on the given stations and measure it.
@@ -396,23 +277,25 @@ impl Fault {
 }
 
 /// Group simulations (indices, in order) into work units: those that can share one planned
-/// array (see the module overview) with `reuse`, else one simulation each. A unit's first
+/// array (the same [`ArrayKey`]) with `reuse`, else one simulation each. A unit's first
 /// simulation is the one its array is planned for, so a unit must run whole, wherever it
 /// runs, for the results not to depend on how the units are spread.
 pub fn plan_units(grid: &Grid, sims: &[usize], reuse: bool) -> Result<Vec<Vec<usize>>> {
     let mut units: Vec<Vec<usize>> = Vec::new();
-    let mut by_key: BTreeMap<String, usize> = BTreeMap::new();
+    // The key of each unit, in the order of `units` (keys compare by value and have no
+    // order, so they are looked up one by one: a sweep has few units).
+    let mut keys: Vec<ArrayKey> = Vec::new();
     for &i in sims {
         if !reuse {
             units.push(vec![i]);
             continue;
         }
         let (s, _) = grid.settings(&grid.sim(i))?;
-        let key = reuse_key(&pipeline::array_config(&s), false);
-        match by_key.get(&key) {
-            Some(&u) => units[u].push(i),
+        let key = ArrayKey::of(&pipeline::array_config(&s));
+        match keys.iter().position(|k| *k == key) {
+            Some(u) => units[u].push(i),
             None => {
-                by_key.insert(key, units.len());
+                keys.push(key);
                 units.push(vec![i]);
             }
         }

@@ -3,7 +3,7 @@
 //! A sweep file ([`spec`]) names configuration keys and their values; [`grid::Grid`] expands
 //! it into points (every combination of axis levels) and simulations (each point at every
 //! position angle and seed, averaged as section 4.2.1 does over its 16 angles). [`exec`] runs
-//! them on every core, sharing planning where that is exact, appending each result to
+//! them on every core, sharing planning where that is exact ([`reuse`]), appending each result to
 //! `simulations.jsonl`; with `--features mpi`, `mpi` runs one sweep over the ranks of an
 //! MPI job (`mpirun -n N aris sweep ...`) to the same files ([`launch`] tells a build
 //! without it that it was started under `mpirun`); [`results`] averages per point and
@@ -23,6 +23,7 @@ pub mod mpi;
 pub mod plots;
 pub mod report;
 pub mod results;
+pub mod reuse;
 pub mod spec;
 
 use std::collections::BTreeMap;
