@@ -3,7 +3,7 @@
 
 use crate::config::{self, ConfigError, Settings};
 
-use super::spec::{Angles, SpecError, SweepSpec, line_of, split_quantity};
+use super::spec::{Angles, Level, Range, RawAxis, SpecError, SweepSpec, line_of, split_quantity};
 
 /// Seed component of the per-simulation master seeds (not one of the run's own components:
 /// those are derived again from the seed this gives).
@@ -81,12 +81,22 @@ pub struct Grid {
     pub points: Vec<Point>,
 }
 
-fn invalid(grid_text: &str, origin: &str, needle: &str, what: &str, message: String) -> SpecError {
-    SpecError::Invalid {
-        origin: origin.to_string(),
-        line: line_of(grid_text, needle),
-        what: what.to_string(),
-        message,
+/// Where a problem with the sweep file is reported: the file, and its text for line numbers.
+#[derive(Clone, Copy)]
+struct Blame<'a> {
+    origin: &'a str,
+    text: &'a str,
+}
+
+impl Blame<'_> {
+    /// The error `message` about `what`, at the line of the first occurrence of `needle`.
+    fn at(self, needle: &str, what: &str, message: String) -> SpecError {
+        SpecError::Invalid {
+            origin: self.origin.to_string(),
+            line: line_of(self.text, needle),
+            what: what.to_string(),
+            message,
+        }
     }
 }
 
@@ -203,266 +213,282 @@ fn label_of(v: &toml::Value) -> String {
     }
 }
 
+/// The position angles of `[sweep]`, deg.
+fn position_angles(angles: &Angles, blame: Blame) -> Result<Vec<f64>, SpecError> {
+    let what = "sweep.position_angles";
+    match angles {
+        Angles::Count(n) if (1..=360).contains(n) => {
+            Ok((0..*n).map(|k| 360.0 * k as f64 / *n as f64).collect())
+        }
+        Angles::Count(n) => {
+            Err(blame.at("position_angles", what, format!("{n}: must be 1 to 360")))
+        }
+        Angles::List(list) if !list.is_empty() => list
+            .iter()
+            .map(|a| {
+                config::quantity::parse(a, config::quantity::Dimension::Angle)
+                    .map(f64::to_degrees)
+                    .map_err(|e| blame.at(a, what, format!("\"{a}\": {e}")))
+            })
+            .collect(),
+        Angles::List(_) => Err(blame.at("position_angles", what, "the list is empty".into())),
+    }
+}
+
+/// Check the seeds of `[sweep]`: at least one, each a valid master seed.
+fn check_seeds(seeds: &[u64], blame: Blame) -> Result<(), SpecError> {
+    if seeds.is_empty() {
+        return Err(blame.at("seeds", "sweep.seeds", "give at least one seed".into()));
+    }
+    if let Some(s) = seeds.iter().find(|s| **s > i64::MAX as u64) {
+        return Err(blame.at("seeds", "sweep.seeds", format!("{s}: at most 2^63 - 1")));
+    }
+    Ok(())
+}
+
+/// Expand one `[[axis]]` into its levels (`earlier`: the axes before it, whose names it
+/// must not repeat).
+fn expand_axis(a: &RawAxis, earlier: &[Axis], blame: Blame) -> Result<Axis, SpecError> {
+    let what = format!("axis \"{}\"", a.name);
+    let needle = format!("\"{}\"", a.name);
+    let bad = |message: &str| blame.at(&needle, &what, message.into());
+    if earlier.iter().any(|x| x.name == a.name) {
+        return Err(bad("two axes have this name"));
+    }
+    let forms = [
+        a.values.is_some(),
+        a.range.is_some(),
+        a.factors.is_some(),
+        a.level.is_some(),
+    ]
+    .iter()
+    .filter(|x| **x)
+    .count();
+    if forms != 1 {
+        return Err(bad("give exactly one of values, range, factors or level"));
+    }
+    let key = || {
+        a.key
+            .clone()
+            .ok_or_else(|| bad("values, range and factors need a key"))
+    };
+    let (unit, levels) = if let Some(values) = &a.values {
+        value_levels(values, &key()?)
+    } else if let Some(r) = &a.range {
+        range_levels(r, &key()?, &what, blame)?
+    } else if let Some(factors) = &a.factors {
+        (String::new(), factor_levels(factors, &key()?))
+    } else {
+        (
+            String::new(),
+            named_levels(a.level.clone().unwrap_or_default()),
+        )
+    };
+    if levels.is_empty() {
+        return Err(bad("has no levels"));
+    }
+    Ok(Axis {
+        name: a.name.clone(),
+        unit,
+        levels,
+    })
+}
+
+/// The unit (the first value's) and the levels of `values = [...]`, each setting `key`.
+fn value_levels(values: &[toml::Value], key: &str) -> (String, Vec<AxisLevel>) {
+    let number = |i: usize, v: &toml::Value| match v {
+        toml::Value::String(s) => split_quantity(s).unwrap_or((i as f64, String::new())),
+        toml::Value::Float(f) => (*f, String::new()),
+        toml::Value::Integer(n) => (*n as f64, String::new()),
+        _ => (i as f64, String::new()),
+    };
+    let unit = values.first().map_or(String::new(), |v| number(0, v).1);
+    let levels = values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| AxisLevel {
+            label: label_of(v),
+            value: number(i, v).0,
+            action: Action::Layers {
+                presets: vec![],
+                set: vec![(key.to_string(), v.clone())],
+            },
+        })
+        .collect();
+    (unit, levels)
+}
+
+/// The unit and the levels of `range = { from, to, steps, scale }`, each setting `key`.
+fn range_levels(
+    r: &Range,
+    key: &str,
+    what: &str,
+    blame: Blame,
+) -> Result<(String, Vec<AxisLevel>), SpecError> {
+    let (Some((lo, u1)), Some((hi, u2))) = (split_quantity(&r.from), split_quantity(&r.to)) else {
+        return Err(blame.at(
+            &r.from,
+            what,
+            format!("range from \"{}\" to \"{}\": not quantities", r.from, r.to),
+        ));
+    };
+    if u1 != u2 {
+        return Err(blame.at(
+            &r.from,
+            what,
+            format!("range ends in different units ({u1}, {u2})"),
+        ));
+    }
+    if r.steps < 2 || r.steps > 10_000 {
+        return Err(blame.at(
+            "steps",
+            what,
+            format!("steps = {}: must be 2 to 10000", r.steps),
+        ));
+    }
+    let log = match r.scale.as_str() {
+        "log" => true,
+        "linear" => false,
+        s => {
+            return Err(blame.at(
+                "scale",
+                what,
+                format!("scale \"{s}\": \"log\" or \"linear\""),
+            ));
+        }
+    };
+    if log && !(lo > 0.0 && hi > 0.0) {
+        return Err(blame.at(&r.from, what, "a log range needs positive ends".into()));
+    }
+    let levels = (0..r.steps)
+        .map(|k| {
+            let f = k as f64 / (r.steps - 1) as f64;
+            let v = if log {
+                lo * (hi / lo).powf(f)
+            } else {
+                lo + (hi - lo) * f
+            };
+            let text = format!("{v} {u1}").trim().to_string();
+            AxisLevel {
+                label: text.clone(),
+                value: v,
+                action: Action::Layers {
+                    presets: vec![],
+                    set: vec![(key.to_string(), toml::Value::String(text))],
+                },
+            }
+        })
+        .collect();
+    Ok((u1, levels))
+}
+
+/// The levels of `factors = [...]`, each multiplying `key`'s value.
+fn factor_levels(factors: &[f64], key: &str) -> Vec<AxisLevel> {
+    factors
+        .iter()
+        .map(|f| AxisLevel {
+            label: format!("x{f}"),
+            value: *f,
+            action: Action::Factor {
+                key: key.to_string(),
+                factor: *f,
+            },
+        })
+        .collect()
+}
+
+/// The levels of `[[axis.level]]` tables (value: the level's index if not given).
+fn named_levels(levels: Vec<Level>) -> Vec<AxisLevel> {
+    levels
+        .into_iter()
+        .enumerate()
+        .map(|(i, l)| AxisLevel {
+            label: l.label,
+            value: l.value.unwrap_or(i as f64),
+            action: Action::Layers {
+                presets: l.presets,
+                set: l.set.into_iter().collect(),
+            },
+        })
+        .collect()
+}
+
+/// Check that every axis a `[[plot]]` or `[[claim]]` names is one of `axes`.
+fn check_axis_names(spec: &SweepSpec, axes: &[Axis], blame: Blame) -> Result<(), SpecError> {
+    let unknown = |name: &str| !axes.iter().any(|a| a.name == name);
+    let message = |name: &str| {
+        let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+        format!("no axis \"{name}\" (axes: {})", names.join(", "))
+    };
+    for p in &spec.plot {
+        let named = [&p.x, &p.y, &p.rows, &p.columns, &p.series];
+        if let Some(name) = named.into_iter().flatten().find(|n| unknown(n)) {
+            return Err(blame.at(&p.file, &format!("plot \"{}\"", p.file), message(name)));
+        }
+    }
+    for c in &spec.claim {
+        let mut named = c.r#where.keys().chain(&c.along).chain(&c.over);
+        if let Some(name) = named.find(|n| unknown(n)) {
+            return Err(blame.at(&c.kind, &format!("claim \"{}\"", c.kind), message(name)));
+        }
+    }
+    Ok(())
+}
+
+/// Every combination of the axes' levels, first axis outermost (at most 10 million
+/// simulations, with `per_point` of them at each point).
+fn grid_points(axes: &[Axis], per_point: usize, blame: Blame) -> Result<Vec<Point>, SpecError> {
+    let n_points: usize = axes.iter().map(|a| a.levels.len()).product();
+    if n_points.saturating_mul(per_point) > 10_000_000 {
+        return Err(blame.at(
+            "[sweep]",
+            "sweep",
+            "more than 10 million simulations".into(),
+        ));
+    }
+    let points = (0..n_points)
+        .map(|index| {
+            let mut rest = index;
+            let mut levels = vec![0; axes.len()];
+            for (k, a) in axes.iter().enumerate().rev() {
+                levels[k] = rest % a.levels.len();
+                rest /= a.levels.len();
+            }
+            Point { index, levels }
+        })
+        .collect();
+    Ok(points)
+}
+
+/// Merge the configuration preset `name` into `table`.
+fn merge_preset(table: &mut toml::Table, name: &str) -> Result<(), String> {
+    let Some((_, _, text)) = config::PRESETS.iter().find(|(n, _, _)| *n == name) else {
+        let known: Vec<&str> = config::PRESETS.iter().map(|(n, _, _)| *n).collect();
+        return Err(format!(
+            "unknown preset \"{name}\"; known presets: {}",
+            known.join(", ")
+        ));
+    };
+    let origin = format!("preset {name}");
+    let layer = config::parse_layer(text, &origin).map_err(|e| e.to_string())?;
+    config::merge(table, layer, &origin, "").map_err(|e| e.to_string())
+}
+
 impl Grid {
     /// Expand `spec` (from `origin`, with its `text` for line numbers), checking every axis
     /// and resolving the configuration of every point.
     pub fn new(spec: SweepSpec, origin: &str, text: &str) -> Result<Self, SpecError> {
-        let bad = |needle: &str, what: &str, message: String| {
-            invalid(text, origin, needle, what, message)
-        };
-        let angles_deg = match &spec.sweep.position_angles {
-            Angles::Count(n) if (1..=360).contains(n) => {
-                (0..*n).map(|k| 360.0 * k as f64 / *n as f64).collect()
-            }
-            Angles::Count(n) => {
-                return Err(bad(
-                    "position_angles",
-                    "sweep.position_angles",
-                    format!("{n}: must be 1 to 360"),
-                ));
-            }
-            Angles::List(list) if !list.is_empty() => {
-                let mut out = Vec::new();
-                for a in list {
-                    let rad = config::quantity::parse(a, config::quantity::Dimension::Angle)
-                        .map_err(|e| bad(a, "sweep.position_angles", format!("\"{a}\": {e}")))?;
-                    out.push(rad.to_degrees());
-                }
-                out
-            }
-            Angles::List(_) => {
-                return Err(bad(
-                    "position_angles",
-                    "sweep.position_angles",
-                    "the list is empty".into(),
-                ));
-            }
-        };
-        if spec.sweep.seeds.is_empty() {
-            return Err(bad("seeds", "sweep.seeds", "give at least one seed".into()));
-        }
-        if let Some(s) = spec.sweep.seeds.iter().find(|s| **s > i64::MAX as u64) {
-            return Err(bad(
-                "seeds",
-                "sweep.seeds",
-                format!("{s}: at most 2^63 - 1"),
-            ));
-        }
+        let blame = Blame { origin, text };
+        let angles_deg = position_angles(&spec.sweep.position_angles, blame)?;
+        check_seeds(&spec.sweep.seeds, blame)?;
         let mut axes = Vec::new();
         for a in &spec.axis {
-            let what = format!("axis \"{}\"", a.name);
-            let needle = format!("\"{}\"", a.name);
-            if axes.iter().any(|x: &Axis| x.name == a.name) {
-                return Err(bad(&needle, &what, "two axes have this name".into()));
-            }
-            let forms = [
-                a.values.is_some(),
-                a.range.is_some(),
-                a.factors.is_some(),
-                a.level.is_some(),
-            ]
-            .iter()
-            .filter(|x| **x)
-            .count();
-            if forms != 1 {
-                return Err(bad(
-                    &needle,
-                    &what,
-                    "give exactly one of values, range, factors or level".into(),
-                ));
-            }
-            let need_key = || {
-                a.key.clone().ok_or_else(|| {
-                    bad(
-                        &needle,
-                        &what,
-                        "values, range and factors need a key".into(),
-                    )
-                })
-            };
-            let mut unit = String::new();
-            let levels: Vec<AxisLevel> = if let Some(values) = &a.values {
-                let key = need_key()?;
-                values
-                    .iter()
-                    .enumerate()
-                    .map(|(i, v)| {
-                        let (num, u) = match v {
-                            toml::Value::String(s) => {
-                                split_quantity(s).unwrap_or((i as f64, String::new()))
-                            }
-                            toml::Value::Float(f) => (*f, String::new()),
-                            toml::Value::Integer(n) => (*n as f64, String::new()),
-                            _ => (i as f64, String::new()),
-                        };
-                        if i == 0 {
-                            unit = u;
-                        }
-                        AxisLevel {
-                            label: label_of(v),
-                            value: num,
-                            action: Action::Layers {
-                                presets: vec![],
-                                set: vec![(key.clone(), v.clone())],
-                            },
-                        }
-                    })
-                    .collect()
-            } else if let Some(r) = &a.range {
-                let key = need_key()?;
-                let (Some((lo, u1)), Some((hi, u2))) =
-                    (split_quantity(&r.from), split_quantity(&r.to))
-                else {
-                    return Err(bad(
-                        &r.from,
-                        &what,
-                        format!("range from \"{}\" to \"{}\": not quantities", r.from, r.to),
-                    ));
-                };
-                if u1 != u2 {
-                    return Err(bad(
-                        &r.from,
-                        &what,
-                        format!("range ends in different units ({u1}, {u2})"),
-                    ));
-                }
-                if r.steps < 2 || r.steps > 10_000 {
-                    return Err(bad(
-                        "steps",
-                        &what,
-                        format!("steps = {}: must be 2 to 10000", r.steps),
-                    ));
-                }
-                let log = match r.scale.as_str() {
-                    "log" => true,
-                    "linear" => false,
-                    s => {
-                        return Err(bad(
-                            "scale",
-                            &what,
-                            format!("scale \"{s}\": \"log\" or \"linear\""),
-                        ));
-                    }
-                };
-                if log && !(lo > 0.0 && hi > 0.0) {
-                    return Err(bad(
-                        &r.from,
-                        &what,
-                        "a log range needs positive ends".into(),
-                    ));
-                }
-                unit = u1.clone();
-                (0..r.steps)
-                    .map(|k| {
-                        let f = k as f64 / (r.steps - 1) as f64;
-                        let v = if log {
-                            lo * (hi / lo).powf(f)
-                        } else {
-                            lo + (hi - lo) * f
-                        };
-                        let text = format!("{v} {u1}").trim().to_string();
-                        AxisLevel {
-                            label: text.clone(),
-                            value: v,
-                            action: Action::Layers {
-                                presets: vec![],
-                                set: vec![(key.clone(), toml::Value::String(text))],
-                            },
-                        }
-                    })
-                    .collect()
-            } else if let Some(factors) = &a.factors {
-                let key = need_key()?;
-                factors
-                    .iter()
-                    .map(|f| AxisLevel {
-                        label: format!("x{f}"),
-                        value: *f,
-                        action: Action::Factor {
-                            key: key.clone(),
-                            factor: *f,
-                        },
-                    })
-                    .collect()
-            } else {
-                let levels = a.level.clone().unwrap_or_default();
-                levels
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, l)| AxisLevel {
-                        label: l.label,
-                        value: l.value.unwrap_or(i as f64),
-                        action: Action::Layers {
-                            presets: l.presets,
-                            set: l.set.into_iter().collect(),
-                        },
-                    })
-                    .collect()
-            };
-            if levels.is_empty() {
-                return Err(bad(&needle, &what, "has no levels".into()));
-            }
-            axes.push(Axis {
-                name: a.name.clone(),
-                unit,
-                levels,
-            });
+            let axis = expand_axis(a, &axes, blame)?;
+            axes.push(axis);
         }
-        let known = |name: &str| axes.iter().any(|a: &Axis| a.name == name);
-        let names = || {
-            axes.iter()
-                .map(|a| a.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        for p in &spec.plot {
-            for name in [&p.x, &p.y, &p.rows, &p.columns, &p.series]
-                .into_iter()
-                .flatten()
-            {
-                if !known(name) {
-                    return Err(bad(
-                        &p.file,
-                        &format!("plot \"{}\"", p.file),
-                        format!("no axis \"{name}\" (axes: {})", names()),
-                    ));
-                }
-            }
-        }
-        for c in &spec.claim {
-            for name in c.r#where.keys().chain(&c.along).chain(&c.over) {
-                if !known(name) {
-                    return Err(bad(
-                        &c.kind,
-                        &format!("claim \"{}\"", c.kind),
-                        format!("no axis \"{name}\" (axes: {})", names()),
-                    ));
-                }
-            }
-        }
-        let n_points: usize = axes.iter().map(|a| a.levels.len()).product();
-        if n_points
-            .saturating_mul(angles_deg.len())
-            .saturating_mul(spec.sweep.seeds.len())
-            > 10_000_000
-        {
-            return Err(bad(
-                "[sweep]",
-                "sweep",
-                "more than 10 million simulations".into(),
-            ));
-        }
-        let points = (0..n_points)
-            .map(|index| {
-                let mut rest = index;
-                let mut levels = vec![0; axes.len()];
-                for (k, a) in axes.iter().enumerate().rev() {
-                    levels[k] = rest % a.levels.len();
-                    rest /= a.levels.len();
-                }
-                Point { index, levels }
-            })
-            .collect();
+        check_axis_names(&spec, &axes, blame)?;
+        let per_point = angles_deg.len().saturating_mul(spec.sweep.seeds.len());
+        let points = grid_points(&axes, per_point, blame)?;
         let grid = Grid {
             spec,
             origin: origin.to_string(),
@@ -517,70 +543,74 @@ impl Grid {
             & (i64::MAX as u64)
     }
 
+    /// Where problems with the sweep file are reported.
+    fn blame(&self) -> Blame<'_> {
+        Blame {
+            origin: &self.origin,
+            text: &self.text,
+        }
+    }
+
     /// The configuration of a simulation: the merged TOML and the resolved settings.
     pub fn settings(&self, sim: &Sim) -> Result<(Settings, String), SpecError> {
-        let origin = &self.origin;
         let point = &self.points[sim.point];
-        let cfg_err =
-            |needle: &str, what: String, e: String| invalid(&self.text, origin, needle, &what, e);
+        let mut table = self.base_table()?;
+        for (axis, &l) in self.axes.iter().zip(&point.levels) {
+            self.apply_level(&mut table, axis, &axis.levels[l])?;
+        }
+        for (key, value) in self.fixed_keys(sim) {
+            set_path(&mut table, key, value).map_err(|e| self.blame().at("[sweep]", "sweep", e))?;
+        }
+        config::resolve_table(table).map_err(|e| self.resolve_error(point, &e))
+    }
+
+    /// The configuration under the axes: the built-in default, `[sweep] presets`, `[config]`.
+    fn base_table(&self) -> Result<toml::Table, SpecError> {
         let presets = self.spec.sweep.presets.clone();
         let mut table = config::merged_table(&config::Sources {
             presets: &presets,
             file: None,
         })
-        .map_err(|e| cfg_err("presets", "sweep.presets".into(), e.to_string()))?;
-        let cfg_origin = format!("{origin} [config]");
+        .map_err(|e| self.blame().at("presets", "sweep.presets", e.to_string()))?;
+        let cfg_origin = format!("{} [config]", self.origin);
         config::merge(&mut table, self.spec.config.clone(), &cfg_origin, "")
-            .map_err(|e| cfg_err("[config]", "[config]".into(), e.to_string()))?;
-        for (axis, &l) in self.axes.iter().zip(&point.levels) {
-            let level = &axis.levels[l];
-            let what = format!("axis \"{}\", level {}", axis.name, level.label);
-            match &level.action {
-                Action::Layers { presets, set } => {
-                    for name in presets {
-                        let Some((_, _, text)) = config::PRESETS.iter().find(|(n, _, _)| n == name)
-                        else {
-                            let known: Vec<&str> =
-                                config::PRESETS.iter().map(|(n, _, _)| *n).collect();
-                            return Err(cfg_err(
-                                name,
-                                what,
-                                format!(
-                                    "unknown preset \"{name}\"; known presets: {}",
-                                    known.join(", ")
-                                ),
-                            ));
-                        };
-                        let o = format!("preset {name}");
-                        let layer = config::parse_layer(text, &o)
-                            .map_err(|e| cfg_err(name, what.clone(), e.to_string()))?;
-                        config::merge(&mut table, layer, &o, "")
-                            .map_err(|e| cfg_err(name, what.clone(), e.to_string()))?;
-                    }
-                    for (key, value) in set {
-                        set_path(&mut table, key, value.clone())
-                            .map_err(|e| cfg_err(key, what.clone(), e))?;
-                    }
+            .map_err(|e| self.blame().at("[config]", "[config]", e.to_string()))?;
+        Ok(table)
+    }
+
+    /// Apply one axis level to the configuration: its presets and keys, or its factor.
+    fn apply_level(
+        &self,
+        table: &mut toml::Table,
+        axis: &Axis,
+        level: &AxisLevel,
+    ) -> Result<(), SpecError> {
+        let what = format!("axis \"{}\", level {}", axis.name, level.label);
+        let bad = |needle: &str, message: String| self.blame().at(needle, &what, message);
+        match &level.action {
+            Action::Layers { presets, set } => {
+                for name in presets {
+                    merge_preset(table, name).map_err(|e| bad(name, e))?;
                 }
-                Action::Factor { key, factor } => {
-                    let v = get_path(&table, key).ok_or_else(|| {
-                        cfg_err(
-                            key,
-                            what.clone(),
-                            format!("the configuration has no key `{key}`"),
-                        )
-                    })?;
-                    let v = scaled(v, *factor).ok_or_else(|| {
-                        cfg_err(
-                            key,
-                            what.clone(),
-                            format!("`{key}` = {v} is not a number or quantity"),
-                        )
-                    })?;
-                    set_path(&mut table, key, v).map_err(|e| cfg_err(key, what.clone(), e))?;
+                for (key, value) in set {
+                    set_path(table, key, value.clone()).map_err(|e| bad(key, e))?;
                 }
             }
+            Action::Factor { key, factor } => {
+                let v = get_path(table, key)
+                    .ok_or_else(|| bad(key, format!("the configuration has no key `{key}`")))?;
+                let v = scaled(v, *factor).ok_or_else(|| {
+                    bad(key, format!("`{key}` = {v} is not a number or quantity"))
+                })?;
+                set_path(table, key, v).map_err(|e| bad(key, e))?;
+            }
         }
+        Ok(())
+    }
+
+    /// The keys the sweep itself sets over the axes: `[sweep]`'s switches, the simulation's
+    /// position angle and master seed.
+    fn fixed_keys(&self, sim: &Sim) -> Vec<(&'static str, toml::Value)> {
         let sw = &self.spec.sweep;
         let mut fixed: Vec<(&str, toml::Value)> = Vec::new();
         if sw.space_baselines_only {
@@ -601,28 +631,26 @@ impl Grid {
             "observation.seed",
             toml::Value::Integer(self.master_seed(sim) as i64),
         ));
-        for (key, value) in fixed {
-            set_path(&mut table, key, value).map_err(|e| cfg_err("[sweep]", "sweep".into(), e))?;
-        }
-        config::resolve_table(table).map_err(|e: config::ConfigErrors| {
-            let first_key = e.0.first().map(|x| match x {
-                ConfigError::Type { key, .. }
-                | ConfigError::Invalid { key, .. }
-                | ConfigError::UnknownKey { key, .. } => key.clone(),
-                _ => String::new(),
-            });
-            let needle = first_key
-                .as_deref()
-                .and_then(|k| k.rsplit('.').next())
-                .unwrap_or("");
-            invalid(
-                &self.text,
-                origin,
-                needle,
-                &format!("point {} ({})", point.index, self.describe(point.index)),
-                e.to_string().trim_end().to_string(),
-            )
-        })
+        fixed
+    }
+
+    /// A point whose configuration does not resolve, at the line of the first bad key.
+    fn resolve_error(&self, point: &Point, e: &config::ConfigErrors) -> SpecError {
+        let first_key = e.0.first().map(|x| match x {
+            ConfigError::Type { key, .. }
+            | ConfigError::Invalid { key, .. }
+            | ConfigError::UnknownKey { key, .. } => key.clone(),
+            _ => String::new(),
+        });
+        let needle = first_key
+            .as_deref()
+            .and_then(|k| k.rsplit('.').next())
+            .unwrap_or("");
+        self.blame().at(
+            needle,
+            &format!("point {} ({})", point.index, self.describe(point.index)),
+            e.to_string().trim_end().to_string(),
+        )
     }
 }
 
