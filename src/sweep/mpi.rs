@@ -173,8 +173,8 @@ impl<'a> Work<'a> {
 pub fn lead(ranks: &Ranks, work: Work) -> Result<(BTreeMap<usize, SimRecord>, RunStats)> {
     let Work {
         grid,
-        mut journal,
-        mut queue,
+        journal,
+        queue,
         pool,
     } = work;
     let setup = Setup {
@@ -184,44 +184,87 @@ pub fn lead(ranks: &Ranks, work: Work) -> Result<(BTreeMap<usize, SimRecord>, Ru
     broadcast(&ranks.world, Some(serde_json::to_vec(&setup)?));
     let (to_local, local_units) = crossbeam_channel::unbounded::<Vec<usize>>();
     let (local_events, from_local) = crossbeam_channel::unbounded::<Event>();
-    let mut to_local = Some(to_local);
-    let mut spread = exec::Spread {
-        ranks: ranks.size(),
-        units_per_rank: vec![0; ranks.size()],
-        ..exec::Spread::default()
+    let mut scheduler = Scheduler {
+        ranks,
+        grid,
+        journal,
+        queue,
+        spread: exec::Spread {
+            ranks: ranks.size(),
+            units_per_rank: vec![0; ranks.size()],
+            ..exec::Spread::default()
+        },
+        stopped: 0,
+        first_ask: vec![true; ranks.size()],
+        to_local: Some(to_local),
     };
-    let mut stopped = 0;
     std::thread::scope(|s| -> Result<()> {
-        let local = s.spawn(move || -> Result<()> {
-            let send = |e| {
-                local_events
-                    .send(e)
-                    .map_err(|_| anyhow!("rank 0's scheduler stopped listening"))
-            };
-            let (mut done, mut waited_s) = (0, 0.0);
-            loop {
-                send(Event::Ask(Ask {
-                    threads: pool.current_num_threads(),
-                    planned: done,
-                    waited_s,
-                }))?;
-                let asked = Instant::now();
-                let Ok(unit) = local_units.recv() else {
-                    return Ok(());
-                };
-                waited_s = asked.elapsed().as_secs_f64();
-                done =
-                    pool.install(|| exec::run_unit(grid, &unit, &|o| send(Event::Outcome(o))))?;
-            }
-        });
-        let mut first_ask = vec![true; ranks.size()];
+        let local = s.spawn(move || local_worker(grid, &pool, &local_units, &local_events));
+        scheduler.run(&from_local, local)
+    })?;
+    Ok(scheduler.journal.finish(scheduler.spread))
+}
+
+/// Rank 0's own worker: ask the scheduler for a unit (through `events`), run it on `pool`,
+/// and again, until the scheduler closes `units`.
+fn local_worker(
+    grid: &Grid,
+    pool: &rayon::ThreadPool,
+    units: &crossbeam_channel::Receiver<Vec<usize>>,
+    events: &crossbeam_channel::Sender<Event>,
+) -> Result<()> {
+    let send = |e| {
+        events
+            .send(e)
+            .map_err(|_| anyhow!("rank 0's scheduler stopped listening"))
+    };
+    let (mut done, mut waited_s) = (0, 0.0);
+    loop {
+        send(Event::Ask(Ask {
+            threads: pool.current_num_threads(),
+            planned: done,
+            waited_s,
+        }))?;
+        let asked = Instant::now();
+        let Ok(unit) = units.recv() else {
+            return Ok(());
+        };
+        waited_s = asked.elapsed().as_secs_f64();
+        done = pool.install(|| exec::run_unit(grid, &unit, &|o| send(Event::Outcome(o))))?;
+    }
+}
+
+/// Rank 0's scheduler: the queue of units, handed out to whichever rank asks, and the
+/// journal the outcomes go to.
+struct Scheduler<'a> {
+    ranks: &'a Ranks,
+    grid: &'a Grid,
+    journal: Journal,
+    queue: VecDeque<Vec<usize>>,
+    spread: exec::Spread,
+    /// Ranks told to stop.
+    stopped: usize,
+    /// Per rank: its first request is still to come (its threads are counted then).
+    first_ask: Vec<bool>,
+    /// The units of rank 0's own worker (None once it is told to stop).
+    to_local: Option<crossbeam_channel::Sender<Vec<usize>>>,
+}
+
+impl Scheduler<'_> {
+    /// Take every message until every rank is told to stop, then wait for rank 0's worker
+    /// (`local`, whose messages come over `from_local`).
+    fn run(
+        &mut self,
+        from_local: &crossbeam_channel::Receiver<Event>,
+        local: std::thread::ScopedJoinHandle<'_, Result<()>>,
+    ) -> Result<()> {
         let mut pause = POLL_MIN;
-        while stopped < ranks.size() {
+        while self.stopped < self.ranks.size() {
             // Another rank's message, else rank 0's own worker's, waited for up to `pause`
             // (once stopped, that worker sends nothing more).
-            let event = match receive(&ranks.world)? {
+            let event = match receive(&self.ranks.world)? {
                 Some(e) => Some(e),
-                None if to_local.is_some() => match from_local.recv_timeout(pause) {
+                None if self.to_local.is_some() => match from_local.recv_timeout(pause) {
                     Ok(e) => Some((0, e)),
                     Err(crossbeam_channel::RecvTimeoutError::Timeout) => None,
                     Err(crossbeam_channel::RecvTimeoutError::Disconnected) => {
@@ -244,46 +287,52 @@ pub fn lead(ranks: &Ranks, work: Work) -> Result<(BTreeMap<usize, SimRecord>, Ru
             match event {
                 Event::Outcome(Outcome::Failed(mut f)) => {
                     f.rank = Some(rank);
-                    journal.take(Outcome::Failed(f))?;
+                    self.journal.take(Outcome::Failed(f))?;
                 }
-                Event::Outcome(done) => journal.take(done)?,
-                Event::Ask(ask) => {
-                    if std::mem::take(&mut first_ask[rank]) {
-                        spread.threads += ask.threads;
-                    }
-                    spread.planned_arrays += ask.planned;
-                    spread.waited_s += ask.waited_s;
-                    let unit = queue.pop_front();
-                    if let Some(u) = &unit {
-                        spread.units_per_rank[rank] += 1;
-                        journal.started(format!(
-                            "rank {rank}: {}",
-                            grid.describe(grid.sim(u[0]).point)
-                        ));
-                    } else {
-                        stopped += 1;
-                    }
-                    match (rank, unit) {
-                        (0, Some(u)) => to_local
-                            .as_ref()
-                            .ok_or_else(|| anyhow!("internal: rank 0's worker already stopped"))?
-                            .send(u)
-                            .map_err(|_| anyhow!("rank 0's worker thread stopped"))?,
-                        (0, None) => to_local = None,
-                        (r, u) => ranks.world.process_at_rank(r as i32).send_with_tag(
-                            &serde_json::to_vec(&u.unwrap_or_default())?[..],
-                            TAG_UNIT,
-                        ),
-                    }
-                }
+                Event::Outcome(done) => self.journal.take(done)?,
+                Event::Ask(ask) => self.answer(rank, ask)?,
             }
         }
         match local.join() {
             Ok(r) => r,
             Err(_) => Err(anyhow!("rank 0's worker thread panicked")),
         }
-    })?;
-    Ok(journal.finish(spread))
+    }
+
+    /// A rank asked for work: count what it reports, and send it the next unit, or tell it
+    /// to stop when none is left.
+    fn answer(&mut self, rank: usize, ask: Ask) -> Result<()> {
+        if std::mem::take(&mut self.first_ask[rank]) {
+            self.spread.threads += ask.threads;
+        }
+        self.spread.planned_arrays += ask.planned;
+        self.spread.waited_s += ask.waited_s;
+        let unit = self.queue.pop_front();
+        if let Some(u) = &unit {
+            self.spread.units_per_rank[rank] += 1;
+            self.journal.started(format!(
+                "rank {rank}: {}",
+                self.grid.describe(self.grid.sim(u[0]).point)
+            ));
+        } else {
+            self.stopped += 1;
+        }
+        match (rank, unit) {
+            (0, Some(u)) => self
+                .to_local
+                .as_ref()
+                .ok_or_else(|| anyhow!("internal: rank 0's worker already stopped"))?
+                .send(u)
+                .map_err(|_| anyhow!("rank 0's worker thread stopped"))?,
+            (0, None) => self.to_local = None,
+            (r, u) => self
+                .ranks
+                .world
+                .process_at_rank(r as i32)
+                .send_with_tag(&serde_json::to_vec(&u.unwrap_or_default())?[..], TAG_UNIT),
+        }
+        Ok(())
+    }
 }
 
 /// A message from any other rank, if one is waiting.
