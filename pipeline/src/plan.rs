@@ -1,9 +1,8 @@
 //! From the settings to the stages: the stage crates' configurations
 //! ([`array_config`], [`correlator_config`]), the planned array ([`plan_array`]: every
 //! station planned in parallel by [`plan_station_range`], the planner runs and sweeps share),
-//! the run header ([`run_header`]) and the recording's time
-//! origin ([`epoch_unix_ns`]). Planning is done once, before samples flow
-//! (docs/ARCHITECTURE.md, "Plan once, then run").
+//! the run header ([`run_header`]) and the recording's time origin ([`epoch_unix_ns`]).
+//! Planning is done once, before samples flow (docs/ARCHITECTURE.md, "Plan once, then run").
 
 use std::ops::Range;
 use std::time::Instant;
@@ -121,8 +120,8 @@ pub fn plan_array(s: &Settings, stop: Stop) -> Result<PlannedArray> {
 /// Plan the stations `indices` of `plan` in parallel on the current rayon thread pool (a
 /// sweep's workers, or the global pool in a run: the screens are the costly part), asking
 /// `stop` before each station. This is the one station planner: runs ([`plan_array`]) and
-/// sweeps (the binary's `src/sweep/exec.rs`, which plans the orbiting antennas of a shared
-/// array again per ODDA) both call it.
+/// sweeps (the binary's `src/sweep/reuse.rs`, which also plans the orbiting antennas of a
+/// shared array again per ODDA) both call it.
 ///
 /// The stations come back in the order of `indices`, whichever thread planned which, so the
 /// result does not depend on the number of threads. Every station is planned even when one
