@@ -5,7 +5,7 @@
 //!
 //! - the resolved settings of a run ([`settings`]: [`Settings`] and its parts, in SI units;
 //!   the binary's configuration layer builds them and reports bad values by their keys);
-//! - the settings-to-stage adapters and the planning ([`plan`]: [`array_config`],
+//! - the settings-to-stage adapters and the planning ([`plan`](mod@plan): [`array_config`],
 //!   [`correlator_config`], [`plan_array`], [`plan_station_range`] (the one station planner,
 //!   on rayon, that runs and sweeps share), [`plan`](plan()), [`run_header`],
 //!   [`epoch_unix_ns`]);

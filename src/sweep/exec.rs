@@ -27,7 +27,7 @@ use stations::array::Station;
 use crate::config::Settings;
 
 use super::grid::{Grid, Sim};
-use super::reuse::{ArrayKey, Reference, derive, plan_reference};
+use super::reuse::{ArrayKey, Reference, derive_stations, plan_reference};
 
 /// Radians to microarcseconds.
 const UAS: f64 = 180.0 / std::f64::consts::PI * 3600.0 * 1e6;
@@ -345,7 +345,7 @@ pub fn run_unit(
     };
     configs.par_iter().try_for_each(|(sim, s, text)| {
         let rec = fault.at(sim.index).and_then(|()| {
-            let stations = derive(&reference, &pipeline::array_config(s))?;
+            let stations = derive_stations(&reference, &pipeline::array_config(s))?;
             measure(sim, grid, s, text, &reference, stations)
         });
         sink(match rec {

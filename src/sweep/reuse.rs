@@ -1,7 +1,7 @@
 //! Reuse of planning across the points of a sweep (the paper's: the same screens across
 //! frequency, ODDA and `C_w`): which simulations may share one planned array ([`ArrayKey`]),
 //! planning that array once ([`plan_reference`]) and deriving each simulation's stations from
-//! it ([`derive`]).
+//! it ([`derive_stations`]).
 //!
 //! Simulations whose array configurations differ only in
 //! - the SEFDs and zenith opacities (the band's radiometry: the troposphere and the geometric
@@ -46,7 +46,8 @@ const NO_STOP: pipeline::Stop<'static> = &|| Ok(());
 /// `C_w`, the ionosphere's, the static zenith error) and the per-pass draws (the master seed,
 /// the geometric-error sigmas, the secondary calibrator's position sigma).
 ///
-/// Left out, because the shared stations are adjusted exactly for them ([`derive`]):
+/// Left out, because the shared stations are adjusted exactly for them
+/// ([`derive_stations`]):
 /// - every antenna's radiometry: `GroundSpec::{sefd_zenith_jy, zenith_opacity,
 ///   calibrator_band}`, `SpaceSpec::{sefd_jy, calibrator_sefd_jy}`
 ///   ([`Station::with_radiometry`]);
@@ -221,7 +222,7 @@ pub fn plan_reference(s: &Settings, others: &[&Settings]) -> Result<Reference> {
 }
 
 /// The stations of `cfg` from the reference (same [`ArrayKey`]).
-pub fn derive(reference: &Reference, cfg: &ArrayConfig) -> Result<Vec<Station>> {
+pub fn derive_stations(reference: &Reference, cfg: &ArrayConfig) -> Result<Vec<Station>> {
     let scale = match (&cfg.troposphere, &reference.cfg.troposphere) {
         (Some(t), Some(t0)) => t.c_w / t0.c_w,
         _ => 1.0,
