@@ -301,7 +301,7 @@ pub fn render_target(r: &TargetReport) -> String {
     out
 }
 
-/// Write `candidates.csv` and `sky_target.png` into `out`.
+/// Write `candidates.csv` into `out` (the command adds the sky plot, `sky_plots`).
 pub fn write_target(out: &Path, r: &TargetReport) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut csv = String::from(
@@ -335,9 +335,7 @@ pub fn write_target(out: &Path, r: &TargetReport) -> Result<()> {
         );
     }
     let path = out.join("candidates.csv");
-    std::fs::write(&path, csv).with_context(|| format!("writing {}", path.display()))?;
-    let png = out.join("sky_target.png");
-    crate::sky_plots::around_target(&png, r).with_context(|| format!("writing {}", png.display()))
+    std::fs::write(&path, csv).with_context(|| format!("writing {}", path.display()))
 }
 
 /// The Monte Carlo question (one row of table 5-1).

@@ -51,8 +51,6 @@ use crate::interrupt::{self, Signal};
 use crate::record::RecordingSession;
 use pipeline::{CalibratorStage, CorrelatorStage, Emitted, Output, Stream, Taps};
 
-/// File name of the recording inside a results folder.
-pub const RECORDING: &str = "run.mcap";
 /// Subscriber buffer per connection, samples.
 const BUFFER: usize = 64;
 /// Largest subscriber count of any stream (a station's: correlator, imager, recorder).
@@ -809,7 +807,7 @@ fn recorder_stage(cx: &StageContext) -> Result<()> {
     say("subscribed")?;
     cx.control.go()?;
     let mut session = RecordingSession::create(
-        &cx.args.dir.join(RECORDING),
+        &cx.args.dir.join(crate::output::RECORDING),
         &header,
         pipeline::epoch_unix_ns(cx.s)?,
     )?;

@@ -39,6 +39,8 @@ pub const MARKER: &str = ".aris-results";
 const MARKER_TITLE: &str = "ARIS-RS results folder";
 /// The summary's file name.
 const SUMMARY: &str = "summary.json";
+/// File name of the recording inside a results folder (`--record`, `--live`).
+pub const RECORDING: &str = "run.mcap";
 
 /// The destination's name, for the sibling files (`default` of `runs/default`).
 fn base_name(out: &Path) -> Result<String> {
@@ -325,7 +327,7 @@ fn remove_stale_staging(out: &Path) -> Result<()> {
 /// to beside `out`: `NAME.failed.mcap`, or `NAME.failed-N.mcap` when an earlier failure's
 /// recording is there (never replaced). The kept file, if there was a recording to keep.
 pub fn keep_failed_recording(dir: &Path, out: &Path) -> Option<PathBuf> {
-    let recording = dir.join(crate::live::RECORDING);
+    let recording = dir.join(RECORDING);
     if !recording.is_file() {
         return None;
     }

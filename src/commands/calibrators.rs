@@ -296,5 +296,8 @@ fn calibrators(cat: &catalogues::Catalogue, req: &CalibratorsRequest) -> anyhow:
         min_snr,
     )?;
     calibrators_cmd::write_target(out, &r)?;
+    let png = out.join("sky_target.png");
+    aris::sky_plots::around_target(&png, &r)
+        .with_context(|| format!("writing {}", png.display()))?;
     Ok(calibrators_cmd::render_target(&r))
 }

@@ -95,7 +95,7 @@ fn run_in_process(
     timing.insert("plan_stations_s", planned.plan_s);
     let recorder = if record {
         Some(aris::record::RecorderThread::start(
-            &staging.dir().join(live::RECORDING),
+            &staging.dir().join(aris::output::RECORDING),
             &planned.header,
             pipeline::epoch_unix_ns(settings)?,
         )?)
