@@ -465,6 +465,9 @@ const MAGIC: &[u8] = b"\x89MCAP0\r\n";
 const OP_CHUNK: u8 = 0x06;
 /// The largest chunk (uncompressed) we read; ours are about 1 MB.
 const MAX_CHUNK: u64 = 1 << 30;
+/// The length the MCAP writer puts in a chunk's record and size fields until it closes the
+/// chunk (all ones): a file that ends in it was cut while the chunk was open.
+const UNFINISHED: u64 = u64::MAX;
 
 /// Little-endian u64 at `at`, if there.
 fn u64_at(b: &[u8], at: usize) -> Option<u64> {
@@ -500,6 +503,11 @@ fn each_record(
             // The last record, cut short: a chunk gives what it can; anything else is lost.
             if op == OP_CHUNK {
                 open_chunk(&bytes[start..], true, at, f)?;
+            }
+            if op == OP_CHUNK && len == UNFINISHED {
+                return Err(format!(
+                    "truncated: the record at byte {at} was never finished (its writer stopped while writing it)"
+                ));
             }
             return Err(format!(
                 "truncated: the record at byte {at} needs {len} bytes, {room} remain"
@@ -539,7 +547,15 @@ fn open_chunk(
         std::str::from_utf8(&body[32..name_end]).map_err(|_| bad("compression name"))?;
     let compressed_size = u64_at(body, name_end).ok_or_else(|| bad("short header"))?;
     let data_start = name_end + 8;
-    if uncompressed_size > MAX_CHUNK {
+    // A chunk its writer never closed still has placeholder sizes: read what its stream
+    // holds, up to the largest chunk we read.
+    let unfinished = partial && uncompressed_size == UNFINISHED;
+    let limit = if unfinished {
+        MAX_CHUNK
+    } else {
+        uncompressed_size
+    };
+    if limit > MAX_CHUNK {
         return Err(bad(&format!(
             "claims {uncompressed_size} bytes uncompressed"
         )));
@@ -551,7 +567,7 @@ fn open_chunk(
         )));
     }
     let data = &body[data_start..data_start + compressed_size.min(available) as usize];
-    let capacity = uncompressed_size as usize;
+    let capacity = limit as usize;
     let records = match (compression, partial) {
         ("", _) => data.to_vec(),
         ("zstd", false) => {
@@ -563,7 +579,7 @@ fn open_chunk(
             let mut out = Vec::with_capacity(capacity.min(1 << 24));
             let decoder =
                 zstd::stream::read::Decoder::new(data).map_err(|e| bad(&format!("zstd: {e}")))?;
-            let _ = decoder.take(uncompressed_size).read_to_end(&mut out);
+            let _ = decoder.take(limit).read_to_end(&mut out);
             out
         }
         (other, _) => return Err(bad(&format!("unsupported compression \"{other}\""))),
@@ -897,6 +913,55 @@ mod tests {
         let report = scan(&bytes, |_| {});
         let damage = report.damage.clone().expect("damage reported");
         assert!(damage.contains("uncompressed"), "{damage}");
+    }
+
+    /// A recording cut while its last chunk was open (the writer's placeholder sizes still in
+    /// the chunk header, as a killed recorder leaves it): the records the chunk's stream holds
+    /// are read, and the damage says the record was never finished instead of quoting the
+    /// placeholder length.
+    #[test]
+    fn an_unfinished_last_chunk_gives_what_its_stream_holds() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../tests/recordings/small-ground.mcap"
+        );
+        let whole = std::fs::read(path).expect("the golden recording");
+        let complete = scan(&whole, |_| {});
+        assert!(complete.is_complete());
+        // The chunk records, in file order.
+        let mut chunks = Vec::new();
+        let mut at = MAGIC.len();
+        while at + 9 <= whole.len() {
+            let len = u64_at(&whole, at + 1).expect("length") as usize;
+            if whole[at] == OP_CHUNK {
+                chunks.push((at, len));
+            }
+            at += 9 + len;
+        }
+        assert!(chunks.len() >= 2, "{} chunks", chunks.len());
+        let (at, len) = chunks[chunks.len() - 1];
+        let mut cut = whole[..at + 9 + len].to_vec();
+        // What the writer has on disk before it closes the chunk: all-ones record length,
+        // uncompressed size, CRC and compressed size.
+        cut[at + 1..at + 9].copy_from_slice(&UNFINISHED.to_le_bytes());
+        let body = at + 9;
+        cut[body + 16..body + 24].copy_from_slice(&UNFINISHED.to_le_bytes());
+        cut[body + 24..body + 28].copy_from_slice(&u32::MAX.to_le_bytes());
+        let name_len = u32_at(&cut, body + 28).expect("name length") as usize;
+        let sizes = body + 32 + name_len;
+        cut[sizes..sizes + 8].copy_from_slice(&UNFINISHED.to_le_bytes());
+        let before_last = scan(&whole[..at], |_| {});
+        let report = scan(&cut, |_| {});
+        let damage = report.damage.clone().expect("damage reported");
+        assert!(damage.contains("never finished"), "{damage}");
+        assert!(!damage.contains(&u64::MAX.to_string()), "{damage}");
+        assert!(!report.is_complete());
+        assert!(
+            report.messages > before_last.messages,
+            "{} messages, {} before the last chunk",
+            report.messages,
+            before_last.messages
+        );
     }
 
     #[test]
