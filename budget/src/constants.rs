@@ -2,7 +2,7 @@
 
 /// Speed of light in vacuum, m/s (the value of `recordings::SPEED_OF_LIGHT_M_S`; the budget
 /// does not depend on the stream contract).
-pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
+pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
 /// Boltzmann's constant, J/K (eq 3-17).
 pub const BOLTZMANN: f64 = 1.380_649e-23;
 /// Ionospheric constant kappa of eqs 3-8 and 3-13, m^3 s^-2.

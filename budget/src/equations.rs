@@ -11,7 +11,7 @@
 //! baseline (section 3 is written for a space baseline). How a ground baseline
 //! combines two lines of sight is decided in [`crate::compute`].
 
-use crate::constants::{BOLTZMANN, DEG, JANSKY, KAPPA, MAS, SPEED_OF_LIGHT, TECU};
+use crate::constants::{BOLTZMANN, DEG, JANSKY, KAPPA, MAS, SPEED_OF_LIGHT_M_S, TECU};
 
 /// `sec x`.
 fn sec(x: f64) -> f64 {
@@ -37,7 +37,8 @@ pub fn eq_3_5_dynamic_troposphere(
     dtheta: f64,
     z_g: f64,
 ) -> f64 {
-    2.0 * std::f64::consts::PI * nu * c_n * (1.4 * h_s).sqrt() * sec(z_g).sqrt() / SPEED_OF_LIGHT
+    2.0 * std::f64::consts::PI * nu * c_n * (1.4 * h_s).sqrt() * sec(z_g).sqrt()
+        / SPEED_OF_LIGHT_M_S
         * (v_w * t_swt / 2.0 + h_w * dtheta * sec(z_g)).powf(5.0 / 6.0)
 }
 
@@ -92,7 +93,7 @@ pub fn eq_3_8_dynamic_ionosphere(
     r_e: f64,
 ) -> f64 {
     let z_i = eq_3_9_zenith_angle_at_height(z_g, h_i, r_e);
-    2.0 * std::f64::consts::PI * KAPPA * c_i * sec(z_i).sqrt() / (SPEED_OF_LIGHT * nu)
+    2.0 * std::f64::consts::PI * KAPPA * c_i * sec(z_i).sqrt() / (SPEED_OF_LIGHT_M_S * nu)
         * (v_i * t_swt / 2.0 + h_i * dtheta * sec(z_i)).powf(5.0 / 6.0)
 }
 
@@ -135,7 +136,8 @@ pub fn eq_3_10_dynamic_ionosphere_approx(
 /// with `delta_z_g` the difference of zenith angles of target and calibrator
 /// (the paper takes `Delta Z_g ~ dtheta`).
 pub fn eq_3_11_static_troposphere(nu: f64, delta_l_z: f64, delta_z_g: f64, z_g: f64) -> f64 {
-    2.0 * std::f64::consts::PI * nu * delta_l_z * delta_z_g * sec(z_g) * z_g.tan() / SPEED_OF_LIGHT
+    2.0 * std::f64::consts::PI * nu * delta_l_z * delta_z_g * sec(z_g) * z_g.tan()
+        / SPEED_OF_LIGHT_M_S
 }
 
 /// Eq 3-12: the paper's approximation of eq 3-11,
@@ -166,7 +168,7 @@ pub fn eq_3_12_static_troposphere_approx(nu: f64, delta_l_z: f64, dtheta: f64, z
 /// of that zenith angle (the paper takes `Delta Z_F ~ dtheta`).
 pub fn eq_3_13_static_ionosphere(nu: f64, delta_i_v: f64, delta_z_f: f64, z_f: f64) -> f64 {
     2.0 * std::f64::consts::PI * KAPPA * delta_i_v * delta_z_f * sec(z_f) * z_f.tan()
-        / (SPEED_OF_LIGHT * nu)
+        / (SPEED_OF_LIGHT_M_S * nu)
 }
 
 /// Eq 3-14: the paper's approximation of eq 3-13,
@@ -203,7 +205,7 @@ pub fn eq_3_15_baseline(
     b: f64,
     delta_theta_eop: f64,
 ) -> f64 {
-    std::f64::consts::SQRT_2 * std::f64::consts::PI * nu * dtheta / SPEED_OF_LIGHT
+    std::f64::consts::SQRT_2 * std::f64::consts::PI * nu * dtheta / SPEED_OF_LIGHT_M_S
         * (delta_p_trt.powi(2) + delta_p_srt.powi(2) + (b * delta_theta_eop).powi(2)).sqrt()
 }
 
@@ -236,7 +238,8 @@ pub fn eq_3_16_baseline_approx(
 /// Eq 3-19: residual phase due to a calibrator position error `delta_s_c`
 /// (radians), `sigma = sqrt(2) pi nu dtheta B Delta s^c / c`.
 pub fn eq_3_19_calibrator_position(nu: f64, dtheta: f64, b: f64, delta_s_c: f64) -> f64 {
-    std::f64::consts::SQRT_2 * std::f64::consts::PI * nu * dtheta * b * delta_s_c / SPEED_OF_LIGHT
+    std::f64::consts::SQRT_2 * std::f64::consts::PI * nu * dtheta * b * delta_s_c
+        / SPEED_OF_LIGHT_M_S
 }
 
 /// Eq 3-20: the paper's approximation of eq 3-19,
