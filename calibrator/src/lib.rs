@@ -218,6 +218,18 @@ impl Calibrator {
 
     /// Take one fringe; return what became complete.
     pub fn process(&mut self, f: Fringe) -> Result<CalibratorOutput, CalibratorError> {
+        let mut out = CalibratorOutput::default();
+        self.process_into(f, &mut out)?;
+        Ok(out)
+    }
+
+    /// Take one fringe; append what became complete to `out` (what [`Self::process`]
+    /// returns, without a new output per fringe).
+    pub fn process_into(
+        &mut self,
+        f: Fringe,
+        out: &mut CalibratorOutput,
+    ) -> Result<(), CalibratorError> {
         if f.seq != self.next_seq_in {
             return Err(CalibratorError::SequenceGap {
                 expected: self.next_seq_in,
@@ -254,11 +266,9 @@ impl Calibrator {
         }
         // Every calibrator scan that ended before this fringe is complete on all baselines,
         // because fringes arrive in time order.
-        let out = if new_second {
-            self.close_scans_before(f.t_s)
-        } else {
-            CalibratorOutput::default()
-        };
+        if new_second {
+            self.close_scans_before(f.t_s, out);
+        }
         let state = self.baselines.entry(f.baseline).or_default();
         match f.source {
             SourceRole::Calibrator => {
@@ -280,12 +290,14 @@ impl Calibrator {
                 state.waiting.entry(n).or_default().push(f)
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// End of the fringe stream: close every scan and emit everything still waiting.
     pub fn finish(&mut self) -> CalibratorOutput {
-        self.close_scans_before(u32::MAX)
+        let mut out = CalibratorOutput::default();
+        self.close_scans_before(u32::MAX, &mut out);
+        out
     }
 
     /// Number the solutions and, with bigradient referencing on, pass the referenced
@@ -296,7 +308,8 @@ impl Calibrator {
         now: u32,
         mut solutions: Vec<CalSolution>,
         referenced: Vec<(SourceRole, CalibratedFringe)>,
-    ) -> CalibratorOutput {
+        out: &mut CalibratorOutput,
+    ) {
         // Every slot scan n is referenced once calibrator scan n + 1 has ended, so all
         // fringes before the start of the cycle after the last one referenced are in.
         let horizon = if now == u32::MAX {
@@ -311,44 +324,40 @@ impl Calibrator {
                 self.schedule.calibrator_scan(m - 1).start
             }
         };
-        let calibrated = match self.bigradient.as_mut() {
-            None => referenced.into_iter().map(|(_, c)| c).collect(),
+        let first = out.calibrated.len();
+        match self.bigradient.as_mut() {
+            None => out
+                .calibrated
+                .extend(referenced.into_iter().map(|(_, c)| c)),
             Some(b) => {
                 let (secondary, released) = b.step(horizon, referenced);
                 solutions.extend(secondary);
-                released
+                out.calibrated.extend(released);
             }
-        };
+        }
         for s in solutions.iter_mut() {
             s.seq = self.seq_solutions;
             self.seq_solutions += 1;
         }
-        let mut calibrated: Vec<CalibratedFringe> = calibrated;
-        for c in calibrated.iter_mut() {
+        out.solutions.extend(solutions);
+        for c in out.calibrated[first..].iter_mut() {
             c.seq = self.seq_calibrated;
             self.seq_calibrated += 1;
         }
-        CalibratorOutput {
-            solutions,
-            calibrated,
-        }
     }
 
-    fn close_scans_before(&mut self, t_s: u32) -> CalibratorOutput {
+    fn close_scans_before(&mut self, t_s: u32, out: &mut CalibratorOutput) {
         let mut solutions = Vec::new();
         let schedule = self.schedule;
         let mut ready: Vec<(Fringe, Option<Line>)> = Vec::new();
         for (baseline, state) in self.baselines.iter_mut() {
-            let closable: Vec<u32> = state
-                .accumulating
-                .keys()
-                .copied()
-                .filter(|&n| schedule.calibrator_scan(n).end <= t_s)
-                .collect();
-            for n in closable {
-                let Some(acc) = state.accumulating.remove(&n) else {
-                    continue;
-                };
+            // Scans end in the order of their cycles, so the closable ones come first.
+            while let Some(entry) = state.accumulating.first_entry() {
+                let n = *entry.key();
+                if schedule.calibrator_scan(n).end > t_s {
+                    break;
+                }
+                let acc = entry.remove();
                 let phase = wrap(acc.sum.arg());
                 let centre = acc.time_sum / f64::from(acc.seconds);
                 solutions.push(CalSolution {
@@ -375,16 +384,12 @@ impl Calibrator {
                 }
             }
             // A target scan n is ready once calibrator scan n+1 can no longer grow.
-            let waiting: Vec<u32> = state
-                .waiting
-                .keys()
-                .copied()
-                .filter(|&n| schedule.calibrator_scan(n + 1).end <= t_s)
-                .collect();
-            for n in waiting {
-                let Some(fringes) = state.waiting.remove(&n) else {
-                    continue;
-                };
+            while let Some(entry) = state.waiting.first_entry() {
+                let n = *entry.key();
+                if schedule.calibrator_scan(n + 1).end > t_s {
+                    break;
+                }
+                let fringes = entry.remove();
                 let ratio = self.ratio;
                 let line = match (state.solved.get(&n), state.solved.get(&(n + 1))) {
                     (Some(&(phi_n, t_n)), Some(&(phi_next, t_next))) if ratio == 1.0 => {
@@ -414,24 +419,38 @@ impl Calibrator {
                 state.connected.retain(|&k, _| k > n);
             }
         }
-        // (t, baseline) is unique among a step's target fringes: an unstable sort orders them
-        // the same way without moving the large elements through a merge buffer.
-        ready.sort_unstable_by_key(|(f, _)| (f.t_s, f.baseline));
-        let referenced = ready
-            .into_iter()
-            .map(|(f, line)| (f.source, calibrated(f, line)))
+        // (t, baseline) is unique among a step's target fringes: their keys are sorted (an
+        // unstable sort gives the same order) and the fringes taken in that order, so the
+        // large elements are moved once.
+        let mut order: Vec<(u32, [u16; 2], usize)> = ready
+            .iter()
+            .enumerate()
+            .map(|(k, (f, _))| (f.t_s, f.baseline, k))
             .collect();
-        self.finish_step(t_s, solutions, referenced)
+        order.sort_unstable();
+        let referenced = order
+            .into_iter()
+            .map(|(_, _, k)| {
+                let (f, line) = &mut ready[k];
+                (f.source, calibrated(f, *line))
+            })
+            .collect();
+        self.finish_step(t_s, solutions, referenced, out);
     }
 }
 
 /// Apply eq 4-6 with the interpolation line of eq 4-5, or flag when there is none. The
-/// sequence number is given when the fringe is emitted.
-fn calibrated(f: Fringe, line: Option<Line>) -> CalibratedFringe {
+/// sequence number is given when the fringe is emitted; the fringe's channels are moved
+/// into the result (`f.vis` is left empty).
+fn calibrated(f: &mut Fringe, line: Option<Line>) -> CalibratedFringe {
+    let mut vis = std::mem::take(&mut f.vis);
     match line {
         Some(line) => {
             let phase_cal = line.phi_n + line.slope * (f64::from(f.t_s) - line.t_n);
             let rot = Complex::from_polar(1.0, -phase_cal);
+            for v in &mut vis {
+                *v *= rot;
+            }
             CalibratedFringe {
                 seq: 0,
                 t_s: f.t_s,
@@ -445,7 +464,7 @@ fn calibrated(f: Fringe, line: Option<Line>) -> CalibratedFringe {
                 phase_cal_rad: phase_cal,
                 phase_adjust_rad: line.adjust,
                 bigradient_phase_rad: 0.0,
-                vis: f.vis.iter().map(|v| v * rot).collect(),
+                vis,
             }
         }
         None => CalibratedFringe {
@@ -461,7 +480,7 @@ fn calibrated(f: Fringe, line: Option<Line>) -> CalibratedFringe {
             phase_cal_rad: 0.0,
             phase_adjust_rad: 0.0,
             bigradient_phase_rad: 0.0,
-            vis: f.vis,
+            vis,
         },
     }
 }

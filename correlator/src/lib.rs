@@ -285,6 +285,18 @@ impl Correlator {
 
     /// Take one station sample; return the fringes of every second that is now complete.
     pub fn process(&mut self, sample: StationSample) -> Result<Vec<Fringe>, CorrelatorError> {
+        let mut out = Vec::new();
+        self.process_into(sample, &mut out)?;
+        Ok(out)
+    }
+
+    /// Take one station sample; append the fringes of every second that is now complete to
+    /// `out` (what [`Self::process`] returns, without a new vector per sample).
+    pub fn process_into(
+        &mut self,
+        sample: StationSample,
+        out: &mut Vec<Fringe>,
+    ) -> Result<(), CorrelatorError> {
         let n = self.cfg.n_stations;
         let st = usize::from(sample.station);
         if st >= n {
@@ -322,7 +334,6 @@ impl Correlator {
         let t = sample.t_s;
         let slot = self.pending.entry(t).or_insert_with(|| vec![None; n]);
         slot[st] = Some(sample);
-        let mut out = Vec::new();
         // Emit every leading second that is complete; later seconds wait for earlier ones so
         // that the output is in time order.
         while let Some(entry) = self.pending.first_entry() {
@@ -331,9 +342,9 @@ impl Correlator {
             }
             let (t, samples) = entry.remove_entry();
             let samples: Vec<StationSample> = samples.into_iter().flatten().collect();
-            self.correlate_second(t, &samples, &mut out);
+            self.correlate_second(t, &samples, out);
         }
-        Ok(out)
+        Ok(())
     }
 
     /// End of the input streams: every second must have been completed.

@@ -146,7 +146,9 @@ impl CorrelatorStage {
     pub fn second(&mut self, t_s: u32, samples: Vec<StationSample>) -> Result<FringeBatch> {
         let mut fringes = Vec::new();
         for sample in samples {
-            fringes.extend(self.correlator.process(sample).context("correlator")?);
+            self.correlator
+                .process_into(sample, &mut fringes)
+                .context("correlator")?;
         }
         let batch = FringeBatch {
             seq: self.seq,
@@ -223,9 +225,9 @@ impl CalibratorStage {
     pub fn batch(&mut self, batch: FringeBatch) -> Result<(SolutionBatch, CalibratedBatch)> {
         let mut out = calibrator::CalibratorOutput::default();
         for f in batch.fringes {
-            let o = self.calibrator.process(f).context("calibrator")?;
-            out.solutions.extend(o.solutions);
-            out.calibrated.extend(o.calibrated);
+            self.calibrator
+                .process_into(f, &mut out)
+                .context("calibrator")?;
         }
         Ok(self.batches(batch.t_s, out))
     }
