@@ -283,7 +283,7 @@ mod tests {
             phase_cal_rad: 0.0,
             phase_adjust_rad: 0.0,
             bigradient_phase_rad: 0.0,
-            vis: vec![Complex::from_polar(0.01, phase)],
+            vis: [Complex::from_polar(0.01, phase)].into(),
         }
     }
 

@@ -21,7 +21,7 @@ fn fringe(seq: u64, t_s: u32, source: SourceRole, phase: f64) -> Fringe {
         model: Complex::new(1.0, 0.0),
         delay_error_s: 0.0,
         tec_error: 0.0,
-        vis: vec![Complex::from_polar(1.0, phase)],
+        vis: [Complex::from_polar(1.0, phase)].into(),
     }
 }
 

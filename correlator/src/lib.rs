@@ -420,7 +420,7 @@ fn fringe(
     let (li, lj) = (&si.los[role.index()], &sj.los[role.index()]);
     let tau = li.delay.nondispersive_s() - lj.delay.nondispersive_s();
     let tec = li.delay.tec() - lj.delay.tec();
-    let mut vis: Vec<Complex> = channel_frequencies_hz
+    let mut vis: recordings::Channels = channel_frequencies_hz
         .iter()
         .map(|&nu| model * Complex::from_polar(1.0, error_phase_rad(tau, tec, nu)))
         .collect();

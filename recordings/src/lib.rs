@@ -42,3 +42,8 @@ pub use schedule::{FringeFinderBlocks, LargeAngleSlew, ScheduleTime, SwitchingSc
 
 /// Complex visibility type used in every message (jansky).
 pub type Complex = num_complex::Complex64;
+
+/// The per-channel visibilities of one fringe (jansky): held inline for one channel (the
+/// paper's 256-MHz IF is one channel), on the heap for more, so forming and passing on a
+/// one-channel fringe allocates nothing. Encoded exactly as a sequence (`aris/Complex[]`).
+pub type Channels = smallvec::SmallVec<[Complex; 1]>;

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Complex, Flags};
+use crate::{Channels, Complex, Flags};
 
 /// One of the sources of a phase-referencing observation: the target and its calibrator, and
 /// in bigradient phase referencing (section 5.1; Doi et al. 2006) a faint secondary
@@ -255,7 +255,7 @@ pub struct Fringe {
     /// error phase is -2 pi nu times the delay of eq 4-1 of this TEC.
     pub tec_error: f64,
     /// The corrupted fringe per frequency channel, Jy (eq 4-3 plus noise).
-    pub vis: Vec<Complex>,
+    pub vis: Channels,
 }
 
 /// The vector-averaged calibrator phase of one baseline and one calibrator scan (the
@@ -314,5 +314,5 @@ pub struct CalibratedFringe {
     pub bigradient_phase_rad: f64,
     /// The compensated fringe per channel, F' = F exp(-j (Phi_cal + bigradient phase))
     /// (eq 4-6), Jy.
-    pub vis: Vec<Complex>,
+    pub vis: Channels,
 }

@@ -295,7 +295,7 @@ mod tests {
             model: Complex::new(0.3, -0.0),
             delay_error_s: -1e-12,
             tec_error: 1e15,
-            vis: vec![Complex::new(f64::MIN_POSITIVE, -1.0 / 3.0); 4],
+            vis: crate::Channels::from_elem(Complex::new(f64::MIN_POSITIVE, -1.0 / 3.0), 4),
         };
         let b = FringeBatch {
             seq: 2,
