@@ -349,7 +349,8 @@ impl Calibrator {
     fn close_scans_before(&mut self, t_s: u32, out: &mut CalibratorOutput) {
         let mut solutions = Vec::new();
         let schedule = self.schedule;
-        let mut ready: Vec<(Fringe, Option<Line>)> = Vec::new();
+        // The target scans released, each with its interpolation line.
+        let mut ready: Vec<(Vec<Fringe>, Option<Line>)> = Vec::new();
         for (baseline, state) in self.baselines.iter_mut() {
             // Scans end in the order of their cycles, so the closable ones come first.
             while let Some(entry) = state.accumulating.first_entry() {
@@ -414,7 +415,7 @@ impl Calibrator {
                     }
                     _ => None,
                 };
-                ready.extend(fringes.into_iter().map(|f| (f, line)));
+                ready.push((fringes, line));
                 state.solved.retain(|&k, _| k > n);
                 state.connected.retain(|&k, _| k > n);
             }
@@ -422,16 +423,22 @@ impl Calibrator {
         // (t, baseline) is unique among a step's target fringes: their keys are sorted (an
         // unstable sort gives the same order) and the fringes taken in that order, so the
         // large elements are moved once.
-        let mut order: Vec<(u32, [u16; 2], usize)> = ready
+        let mut order: Vec<(u32, [u16; 2], u32, u32)> = ready
             .iter()
             .enumerate()
-            .map(|(k, (f, _))| (f.t_s, f.baseline, k))
+            .flat_map(|(g, (fringes, _))| {
+                fringes
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, f)| (f.t_s, f.baseline, g as u32, k as u32))
+            })
             .collect();
         order.sort_unstable();
         let referenced = order
             .into_iter()
-            .map(|(_, _, k)| {
-                let (f, line) = &mut ready[k];
+            .map(|(_, _, g, k)| {
+                let (fringes, line) = &mut ready[g as usize];
+                let f = &mut fringes[k as usize];
                 (f.source, calibrated(f, *line))
             })
             .collect();

@@ -79,6 +79,13 @@ impl SourceModel {
                     l_rad,
                     m_rad,
                 } => {
+                    // At the phase centre the phase is zero for every finite (u, v): the
+                    // same value as the general expression, without the sine and cosine.
+                    if l_rad == 0.0 && m_rad == 0.0 && u_lambda.is_finite() && v_lambda.is_finite()
+                    {
+                        sum += Complex::new(flux_jy, 0.0);
+                        continue;
+                    }
                     sum += Complex::from_polar(
                         flux_jy,
                         -std::f64::consts::TAU * (u_lambda * l_rad + v_lambda * m_rad),
@@ -178,5 +185,23 @@ mod tests {
         assert!((v.norm() - 2.0).abs() < 1e-12);
         assert!((v.arg() + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!((model.total_flux_jy() - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_point_at_the_phase_centre_is_the_general_expression_bit_for_bit() {
+        let model = SourceModel {
+            components: vec![Component::Point {
+                flux_jy: 0.3,
+                l_rad: 0.0,
+                m_rad: 0.0,
+            }],
+        };
+        for (u, v) in [(0.0, 0.0), (-3.7e9, 1.2e8), (5.5e7, -2.0e9), (-1.0, -0.0)] {
+            let general: Complex = Complex::new(0.0, 0.0)
+                + Complex::from_polar(0.3, -std::f64::consts::TAU * (u * 0.0 + v * 0.0));
+            let got = model.visibility(u, v);
+            assert_eq!(got.re.to_bits(), general.re.to_bits());
+            assert_eq!(got.im.to_bits(), general.im.to_bits());
+        }
     }
 }
