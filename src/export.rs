@@ -101,9 +101,10 @@ pub fn setup(s: &Settings, r: &RunResult) -> Result<Setup> {
                 let spec = space
                     .next()
                     .ok_or_else(|| anyhow!("no orbit configured for {}", st.code))?;
+                let epoch = stations::time::ObservingEpoch::from_epoch(start);
                 let orbit = spec
-                    .elements
-                    .orbit()
+                    .orbit
+                    .reference_orbit(&epoch, s.duration_s)
                     .with_context(|| format!("orbit of {}", st.code))?;
                 let e = orbit.elements();
                 // Mean anomaly at 0h UTC of the start's date (ORBPARM's epoch).

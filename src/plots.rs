@@ -409,19 +409,19 @@ where
     let Some(sp) = s.space.first() else {
         return Ok(());
     };
-    let orbit = sp
-        .elements
-        .orbit()
+    let epoch = stations::time::ObservingEpoch::parse_utc(&s.start_utc)
+        .map_err(|x| anyhow!("observation start: {x}"))?;
+    let times: Vec<f64> = (0..s.duration_s).step_by(60).map(f64::from).collect();
+    let anomalies = sp
+        .orbit
+        .true_anomalies_rad(&epoch, s.duration_s, &times)
         .map_err(|x| anyhow!("orbit of {}: {x}", sp.code))?;
     let model = stations::geometric_errors::OdErrorModel { odda_m: sp.odda_m };
     let mut series: [Vec<(f64, f64)>; 3] = Default::default();
-    for t in (0..s.duration_s).step_by(60) {
-        let nu = orbit
-            .true_anomaly_rad(f64::from(t))
-            .map_err(|x| anyhow!("orbit: {x}"))?;
+    for (&t, &nu) in times.iter().zip(&anomalies) {
         let d = model.displacement_rtn_m(nu);
         for k in 0..3 {
-            series[k].push((f64::from(t) / 3600.0, d[k] * 100.0));
+            series[k].push((t / 3600.0, d[k] * 100.0));
         }
     }
     let lim = (sp.odda_m * 100.0 * 1.1).max(0.1);

@@ -14,8 +14,8 @@ fn the_eclipse_flag_changes_exactly_at_the_eclipse_times() {
     let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).expect("stations plan");
     let sat = stations.last().expect("the satellite is the last station");
     let sp = &s.space[0];
-    let orbit = sp.elements.orbit().unwrap();
     let epoch = ObservingEpoch::parse_utc(&s.start_utc).unwrap();
+    let orbit = sp.orbit.reference_orbit(&epoch, s.duration_s).unwrap();
     let end = f64::from(s.duration_s - 1);
     let intervals = eclipse_intervals(&orbit, &SunEphemeris::exact(epoch), 0.0, end, 1.0).unwrap();
     assert!(

@@ -187,7 +187,8 @@ impl From<ConfigError> for ConfigErrors {
 }
 
 /// Keys a layer may add although the default does not have them: the calibrator band of
-/// multi-frequency phase referencing (section 5.1). They stay out of the default so that an
+/// multi-frequency phase referencing (section 5.1) and an orbiting antenna's orbit from a TLE
+/// or an ephemeris. They stay out of the default so that an
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
 pub const OPTIONAL_KEYS: &[&str] = &[
@@ -197,6 +198,7 @@ pub const OPTIONAL_KEYS: &[&str] = &[
     "ground.calibrator_sefd_zenith",
     "ground.calibrator_zenith_opacity",
     "space[].calibrator_sefd",
+    "space[].orbit",
 ];
 
 /// `space[3].sefd` -> `space[].sefd`.

@@ -164,6 +164,24 @@ pub struct RawSpace {
     pub link_blocked_azimuth: Vec<String>,
     pub link_blocked_below: String,
     pub odda: String,
+    /// The orbit from a TLE or an OEM ephemeris instead of the Keplerian keys (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<RawOrbit>,
+}
+
+/// `space[].orbit`: exactly one of its keys.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOrbit {
+    /// The two lines of a TLE.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tle: Option<Vec<String>>,
+    /// A file holding one TLE (two lines, or three with a name line first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tle_file: Option<String>,
+    /// A CCSDS OEM file in KVN form.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oem: Option<String>,
 }
 
 /// `[ionosphere]`.

@@ -23,7 +23,8 @@ use anyhow::{Context, Result, anyhow};
 use rayon::prelude::*;
 
 use recordings::SwitchingSchedule;
-use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, OrbitHeights, SpaceSpec, Station};
+use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, SpaceSpec, Station};
+use stations::ephemeris::SpaceOrbit;
 use stations::geometric_errors::GeometricErrorConfig;
 use stations::ionosphere::IonosphereParams;
 use stations::tracking::SpaceLink;
@@ -88,8 +89,7 @@ pub struct ArrayKey {
 #[derive(Debug, PartialEq)]
 struct SpaceKey {
     code: String,
-    elements: OrbitHeights,
-    j2: bool,
+    orbit: SpaceOrbit,
     eclipse: bool,
     link: Option<SpaceLink>,
 }
@@ -144,8 +144,7 @@ fn ground_key(g: &GroundSpec) -> (String, f64) {
 fn space_key(sp: &SpaceSpec) -> SpaceKey {
     let SpaceSpec {
         code,
-        elements,
-        j2,
+        orbit,
         eclipse,
         link,
         sefd_jy: _,
@@ -154,8 +153,7 @@ fn space_key(sp: &SpaceSpec) -> SpaceKey {
     } = sp;
     SpaceKey {
         code: code.clone(),
-        elements: *elements,
-        j2: *j2,
+        orbit: orbit.clone(),
         eclipse: *eclipse,
         link: link.clone(),
     }

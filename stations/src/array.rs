@@ -40,6 +40,7 @@ use recordings::{
 };
 
 use crate::eclipse::{eclipse_flags, sun_gcrs_from_frame};
+use crate::ephemeris::{PlannedOrbit, SpaceOrbit};
 use crate::frames::{Direction, EarthFrame, FrameError, limb_angle_rad, source_unit_vector};
 use crate::geometric_errors::{
     CalibratorPositionError, GeometricError, GeometricErrorConfig, GeometricErrors, OdErrorModel,
@@ -48,7 +49,7 @@ use crate::geometric_errors::{
 use crate::ionosphere::{
     IonosphereError, IonosphereParams, IonosphereScreen, LocalClock, PlannedTec,
 };
-use crate::orbit::{J2SecularOrbit, KeplerOrbit, OrbitError, StateVector};
+use crate::orbit::{KeplerOrbit, OrbitError};
 use crate::time::{ObservingEpoch, TimeError};
 use crate::tracking::SpaceLink;
 use crate::troposphere::{
@@ -143,10 +144,9 @@ pub struct SpaceSpec {
     /// SEFD on the calibrator at its own frequency (multi-frequency phase referencing), Jy;
     /// `None`: `sefd_jy` (ordinary phase referencing).
     pub calibrator_sefd_jy: Option<f64>,
-    /// Orbit (heights form, as in table 4-2).
-    pub elements: OrbitHeights,
-    /// Add the J2 secular drift of the node, perigee and mean anomaly to the orbit.
-    pub j2: bool,
+    /// The orbit: Keplerian elements (table 4-2's form, with or without the J2 drift), a
+    /// TLE or an OEM ephemeris.
+    pub orbit: SpaceOrbit,
     /// Suspend observing in partial and total Earth eclipse (section 4.1.5, condition 1).
     pub eclipse: bool,
     /// The data link: tracking network and on-board link antenna (conditions 2 and 3), or
@@ -319,21 +319,6 @@ enum Kind {
         /// SEFD on each source (target, calibrator, secondary calibrator), Jy.
         sefd_jy: [f64; MAX_SOURCES],
     },
-}
-
-/// The orbit of an orbiting antenna, with or without the J2 drift.
-enum Orbit {
-    TwoBody(KeplerOrbit),
-    J2(J2SecularOrbit),
-}
-
-impl Orbit {
-    fn state(&self, t_s: f64) -> Result<StateVector, OrbitError> {
-        match self {
-            Orbit::TwoBody(o) => o.state(t_s),
-            Orbit::J2(o) => o.state(t_s),
-        }
-    }
 }
 
 /// One planned station: call [`Station::sample`] for each second.
@@ -709,7 +694,7 @@ impl ArrayPlan {
         })
     }
 
-    /// An orbiting antenna: its orbit (with or without the J2 drift), then the geometry,
+    /// An orbiting antenna: its orbit (whatever its source), then the geometry,
     /// observing constraints and geometric delay errors of every second.
     fn space_station(
         &self,
@@ -721,12 +706,10 @@ impl ArrayPlan {
             code: spec.code.clone(),
             source,
         };
-        let orbit = spec.elements.orbit().map_err(orbit_error)?;
-        let orbit = if spec.j2 {
-            Orbit::J2(orbit.with_j2_secular())
-        } else {
-            Orbit::TwoBody(orbit)
-        };
+        let orbit = spec
+            .orbit
+            .plan(&self.epoch, self.cfg.duration_s)
+            .map_err(orbit_error)?;
         let mut errors = self.geometric.clone();
         errors.od = OdErrorModel {
             odda_m: spec.odda_m,
@@ -752,7 +735,7 @@ impl ArrayPlan {
     fn space_second(
         &self,
         spec: &SpaceSpec,
-        orbit: &Orbit,
+        orbit: &PlannedOrbit,
         errors: &GeometricErrors,
         directions: &Directions,
         t: u32,
@@ -763,11 +746,11 @@ impl ArrayPlan {
             source,
         };
         let ts = f64::from(t);
-        let sv = orbit.state(ts).map_err(orbit_error)?;
-        let r: Vector3<f64> = sv.position_m;
-        tracks.positions.push([r.x, r.y, r.z]);
         let frames = self.frames.second(&self.geometric, t)?;
         let frame = frames.truth;
+        let sv = orbit.state(ts, &frame.cirs_to_gcrs).map_err(orbit_error)?;
+        let r: Vector3<f64> = sv.position_m;
+        tracks.positions.push([r.x, r.y, r.z]);
         let shadow = if spec.eclipse {
             eclipse_flags(&r, &sun_gcrs_from_frame(&frame))
         } else {
@@ -776,10 +759,7 @@ impl ArrayPlan {
         let mut pair = [Sight::default(); MAX_SOURCES];
         let mut flags = [Flags::NONE; MAX_SOURCES];
         let mut geo = [GeometricDelay::default(); MAX_SOURCES];
-        let osculating = match orbit {
-            Orbit::TwoBody(o) => *o,
-            Orbit::J2(o) => o.osculating_at(ts).map_err(orbit_error)?,
-        };
+        let osculating = orbit.osculating(ts, &sv).map_err(orbit_error)?;
         for (k, u) in directions.units.iter().enumerate() {
             let d = errors
                 .space_delay_with(ts, &osculating, &r, u, &directions.apriori[k], || {

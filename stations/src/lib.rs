@@ -7,12 +7,15 @@
 pub mod array;
 pub mod eclipse;
 pub mod eop;
+pub mod ephemeris;
 pub mod frames;
 pub mod geometric_errors;
 pub mod ionosphere;
 pub mod niell;
+pub mod oem;
 pub mod orbit;
 pub mod time;
+pub mod tle;
 pub mod tracking;
 pub mod troposphere;
 pub mod vlba;

@@ -53,6 +53,12 @@ pub enum OrbitError {
         /// Its value.
         value: f64,
     },
+    /// A two-line element set (its parse, its propagation or its age).
+    #[error(transparent)]
+    Tle(#[from] crate::tle::TleError),
+    /// A CCSDS OEM ephemeris (its file, line and problem).
+    #[error(transparent)]
+    Oem(#[from] crate::oem::OemError),
     /// Newton's method did not converge.
     #[error(
         "Kepler's equation did not converge for M = {mean_anomaly_rad} rad, e = {eccentricity}"
@@ -328,6 +334,69 @@ impl KeplerOrbit {
         let cross = sv.position_m.cross(&sv.velocity_m_per_s).normalize();
         let along = cross.cross(&radial);
         Ok([radial, along, cross])
+    }
+}
+
+impl KeplerOrbit {
+    /// The osculating two-body orbit through the state `sv` at `t_s` (Vallado,
+    /// *Fundamentals of Astrodynamics and Applications*, algorithm 9, RV2COE): the orbit whose
+    /// [`Self::state`] at `t_s` is `sv` (to rounding). Used for the orbit-determination model of
+    /// an orbit given as a TLE or an ephemeris, which needs a true anomaly and RTN axes. Where
+    /// an element is undefined the convention is: a circular orbit (e < 1e-11) has its perigee
+    /// at the node, an equatorial one (sin i < 1e-11) its node on the x axis.
+    ///
+    /// # Errors
+    /// [`OrbitError::NotFinite`] for a non-finite state; [`OrbitError::BadEccentricity`] for a
+    /// state that is not on an elliptic orbit (escape speed or above).
+    pub fn osculating(sv: &StateVector, t_s: f64, mu_m3_per_s2: f64) -> Result<Self, OrbitError> {
+        let (r, v) = (sv.position_m, sv.velocity_m_per_s);
+        for (name, value) in [
+            ("position", r.norm()),
+            ("velocity", v.norm()),
+            ("time", t_s),
+        ] {
+            if !value.is_finite() {
+                return Err(OrbitError::NotFinite { name, value });
+            }
+        }
+        let h = r.cross(&v);
+        let rn = r.norm();
+        let e_vec = v.cross(&h) / mu_m3_per_s2 - r / rn;
+        let e = e_vec.norm();
+        let energy = 0.5 * v.norm_squared() - mu_m3_per_s2 / rn;
+        if energy >= 0.0 || e >= 1.0 {
+            return Err(OrbitError::BadEccentricity { eccentricity: e });
+        }
+        let a = -mu_m3_per_s2 / (2.0 * energy);
+        let inclination = (h.z / h.norm()).clamp(-1.0, 1.0).acos();
+        let node = Vector3::new(-h.y, h.x, 0.0);
+        let equatorial = node.norm() < 1e-11 * h.norm();
+        let node_unit = if equatorial {
+            Vector3::x()
+        } else {
+            node.normalize()
+        };
+        let raan = node_unit.y.atan2(node_unit.x);
+        // Angles in the orbital plane, measured from the node toward the motion.
+        let in_plane = h.normalize().cross(&node_unit);
+        let angle = |w: &Vector3<f64>| w.dot(&in_plane).atan2(w.dot(&node_unit));
+        let argument_of_latitude = angle(&r);
+        let arg_perigee = if e < 1e-11 { 0.0 } else { angle(&e_vec) };
+        let nu = argument_of_latitude - arg_perigee;
+        let n = (mu_m3_per_s2 / a.powi(3)).sqrt();
+        let ecc = e.min(1.0 - f64::EPSILON);
+        let mean_anomaly = mean_anomaly_from_true(nu, ecc);
+        Self::from_elements(
+            KeplerElements {
+                semi_major_axis_m: a,
+                eccentricity: ecc,
+                inclination_rad: inclination,
+                raan_rad: raan,
+                arg_perigee_rad: arg_perigee,
+                perigee_time_s: t_s - mean_anomaly / n,
+            },
+            mu_m3_per_s2,
+        )
     }
 }
 

@@ -218,3 +218,35 @@ impl ObservingEpoch {
         })
     }
 }
+
+/// The month and day (both from 1) of day `day_of_year` (from 1) of `year` (Gregorian), or
+/// `None` past the year's end: for the day-of-year dates of TLEs and CCSDS messages.
+#[must_use]
+pub fn month_and_day(year: i32, day_of_year: u32) -> Option<(u8, u8)> {
+    let leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+    let lengths = [
+        31,
+        if leap { 29 } else { 28 },
+        31,
+        30,
+        31,
+        30,
+        31,
+        31,
+        30,
+        31,
+        30,
+        31,
+    ];
+    let mut day = day_of_year;
+    if day == 0 {
+        return None;
+    }
+    for (m, len) in lengths.into_iter().enumerate() {
+        if day <= len {
+            return Some((m as u8 + 1, day as u8));
+        }
+        day -= len;
+    }
+    None
+}

@@ -183,3 +183,42 @@ fn kepler_solver_and_validation_errors() {
         Err(OrbitError::BadSemiMajorAxis { .. })
     ));
 }
+
+#[test]
+fn the_osculating_orbit_of_a_state_has_the_elements_it_came_from() {
+    // RV2COE inverts COE2RV: the state of known elements at any time gives those elements
+    // back (angles modulo 2 pi, the perigee time modulo the period).
+    let deg = std::f64::consts::PI / 180.0;
+    let elements = KeplerElements {
+        semi_major_axis_m: 20_000e3,
+        eccentricity: 0.6,
+        inclination_rad: 63.4 * deg,
+        raan_rad: 250.0 * deg,
+        arg_perigee_rad: 270.0 * deg,
+        perigee_time_s: 1234.0,
+    };
+    let orbit = KeplerOrbit::from_elements(elements, MU_EARTH_M3_PER_S2).unwrap();
+    let wrap = |x: f64| x.rem_euclid(2.0 * std::f64::consts::PI);
+    for t in [0.0, 5_000.0, 17_000.0, 40_000.0] {
+        let sv = orbit.state(t).unwrap();
+        let osc = KeplerOrbit::osculating(&sv, t, MU_EARTH_M3_PER_S2).unwrap();
+        let e = osc.elements();
+        assert!((e.semi_major_axis_m - 20_000e3).abs() < 1e-3, "{t}: {e:?}");
+        assert!((e.eccentricity - 0.6).abs() < 1e-12, "{t}: {e:?}");
+        assert!((e.inclination_rad - 63.4 * deg).abs() < 1e-12, "{t}: {e:?}");
+        assert!((wrap(e.raan_rad) - 250.0 * deg).abs() < 1e-12, "{t}: {e:?}");
+        assert!(
+            (wrap(e.arg_perigee_rad) - 270.0 * deg).abs() < 1e-11,
+            "{t}: {e:?}"
+        );
+        let period = orbit.period_s();
+        let dtp = (e.perigee_time_s - 1234.0).rem_euclid(period);
+        assert!(dtp.min(period - dtp) < 1e-6, "{t}: {e:?}");
+        let back = osc.state(t).unwrap();
+        assert!((back.position_m - sv.position_m).norm() < 1e-6);
+    }
+    // Escape speed is not an elliptic orbit.
+    let mut fast = orbit.state(0.0).unwrap();
+    fast.velocity_m_per_s *= 2.0;
+    assert!(KeplerOrbit::osculating(&fast, 0.0, MU_EARTH_M3_PER_S2).is_err());
+}

@@ -125,7 +125,13 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         bigradient.as_ref(),
     );
     let ground = ground::resolve(&mut r, &raw.ground, known_ground, multi_frequency);
-    let space = space::resolve(&mut r, &raw.space, &ground.stations, multi_frequency);
+    let space = space::resolve(
+        &mut r,
+        &raw.space,
+        &ground.stations,
+        multi_frequency,
+        &observation,
+    );
     if ground.stations.len() + space.len() < 2 {
         r.fail(
             "ground.stations",
@@ -230,7 +236,7 @@ mod tests {
         );
     }
 
-    /// The orbits the configuration accepts are orbits (`OrbitHeights::orbit`).
+    /// The orbits the configuration accepts are orbits (`SpaceOrbit::plan`).
     #[test]
     fn the_orbits_accepted_are_orbits() {
         for text in [
@@ -239,7 +245,11 @@ mod tests {
             "inclination = \"0 deg\"\nraan = \"-400 deg\"\nargument_of_perigee = \"720 deg\"",
         ] {
             let s = accepted(&format!("[[space]]\n{text}\n"));
-            assert!(s.space[0].elements.orbit().is_ok(), "{text}");
+            let epoch = stations::time::ObservingEpoch::parse_utc(&s.start_utc).unwrap();
+            assert!(
+                s.space[0].orbit.plan(&epoch, s.duration_s).is_ok(),
+                "{text}"
+            );
         }
         refused_by(
             "[[space]]\nperigee_height = \"20000.001 km\"\napogee_height = \"20000 km\"\n",

@@ -1,5 +1,11 @@
 //! `[[space]]`: the orbiting antennas, each the station stage's own [`SpaceSpec`]: its orbit
-//! (table 4-2), SEFD, orbit-determination error, and data link (section 4.1.5).
+//! (table 4-2's Keplerian elements, or `orbit = { tle = [...] }`, `{ tle_file = "..." }`,
+//! `{ oem = "..." }`), SEFD, orbit-determination error, and data link (section 4.1.5).
+//!
+//! A TLE or an ephemeris is read, parsed and planned on the observation here, so that a bad
+//! line, a TLE too far from the observation or an ephemeris that does not cover it is
+//! reported by `space[k].orbit.…` before anything runs; files are read relative to the
+//! current directory. With `orbit` given, the Keplerian keys and `j2` are not used.
 //!
 //! The orbit's own checks (`stations::orbit::KeplerOrbit::from_heights`: the perigee above
 //! the surface and not above the apogee) are restated here by key rather than called, since
@@ -10,20 +16,27 @@
 use std::f64::consts::PI;
 
 use stations::array::{OrbitHeights, SpaceSpec};
+use stations::ephemeris::SpaceOrbit;
+use stations::oem::Oem;
+use stations::time::ObservingEpoch;
+use stations::tle::Tle;
 use stations::tracking::{BlockedSector, LinkAntennaMask, SpaceLink, TrackingNetwork};
 
 use super::Resolver;
+use super::observation::Observation;
 use crate::config::quantity::Dimension;
-use crate::config::raw::RawSpace;
+use crate::config::raw::{RawOrbit, RawSpace};
 
 /// Resolve every `[[space]]` antenna; `ground` lists the ground antennas' codes (a name is
-/// used once in the array), and `multi_frequency` is whether the calibrator is observed at
-/// another frequency (then each antenna's SEFD there is required).
+/// used once in the array), `multi_frequency` is whether the calibrator is observed at
+/// another frequency (then each antenna's SEFD there is required), and `observation` is
+/// when the orbit must be known.
 pub(super) fn resolve(
     r: &mut Resolver,
     space: &[RawSpace],
     ground: &[String],
     multi_frequency: bool,
+    observation: &Observation,
 ) -> Vec<SpaceSpec> {
     let mut out = Vec::new();
     for (k, sp) in space.iter().enumerate() {
@@ -40,7 +53,7 @@ pub(super) fn resolve(
                 ),
             );
         }
-        out.push(antenna(r, sp, &key, multi_frequency));
+        out.push(antenna(r, sp, &key, multi_frequency, observation));
     }
     out
 }
@@ -51,9 +64,28 @@ fn antenna(
     sp: &RawSpace,
     key: &dyn Fn(&str) -> String,
     multi_frequency: bool,
+    observation: &Observation,
 ) -> SpaceSpec {
     let positive = |v: f64| v > 0.0;
-    let elements = orbit(r, sp, key);
+    let orbit = match &sp.orbit {
+        None => {
+            let elements = orbit(r, sp, key);
+            if elements.perigee_height_m > elements.apogee_height_m {
+                r.fail(
+                    &key("perigee_height"),
+                    format!(
+                        "{} is above the apogee height {}",
+                        sp.perigee_height, sp.apogee_height
+                    ),
+                );
+            }
+            SpaceOrbit::Kepler {
+                elements,
+                j2: sp.j2,
+            }
+        }
+        Some(given) => orbit_source(r, given, key, observation),
+    };
     let link = space_link(r, sp, key);
     let sefd_jy = r.ranged(
         &key("sefd"),
@@ -87,25 +119,99 @@ fn antenna(
         |v| (0.0..=1000.0).contains(&v),
         "must be from 0 to 1000 m",
     );
-    if elements.perigee_height_m > elements.apogee_height_m {
-        r.fail(
-            &key("perigee_height"),
-            format!(
-                "{} is above the apogee height {}",
-                sp.perigee_height, sp.apogee_height
-            ),
-        );
-    }
     SpaceSpec {
         code: sp.name.clone(),
         sefd_jy,
         calibrator_sefd_jy,
-        elements,
-        j2: sp.j2,
+        orbit,
         eclipse: sp.eclipse,
         link,
         odda_m,
     }
+}
+
+/// `space[k].orbit`: a TLE (given or from a file) or an OEM ephemeris, read and planned on
+/// the observation; every problem by its key. A stand-in Keplerian orbit (table 4-2's) is
+/// returned with a problem reported, so that the other keys are still checked.
+fn orbit_source(
+    r: &mut Resolver,
+    given: &RawOrbit,
+    key: &dyn Fn(&str) -> String,
+    observation: &Observation,
+) -> SpaceOrbit {
+    let stand_in = SpaceOrbit::Kepler {
+        elements: OrbitHeights {
+            inclination_rad: 31f64.to_radians(),
+            raan_rad: PI,
+            argument_of_perigee_rad: -PI / 2.0,
+            apogee_height_m: 25_000e3,
+            perigee_height_m: 1_000e3,
+            perigee_time_s: 0.0,
+        },
+        j2: false,
+    };
+    let (name, read) = match (&given.tle, &given.tle_file, &given.oem) {
+        (Some(lines), None, None) => ("orbit.tle", tle_lines(lines)),
+        (None, Some(path), None) => ("orbit.tle_file", tle_file(path)),
+        (None, None, Some(path)) => (
+            "orbit.oem",
+            Oem::read(std::path::Path::new(path))
+                .map(|o| SpaceOrbit::Oem(std::sync::Arc::new(o)))
+                .map_err(|e| e.to_string()),
+        ),
+        _ => {
+            r.fail(
+                &key("orbit"),
+                "give exactly one of tle = [\"1 ...\", \"2 ...\"], tle_file = \"...\" or oem = \"...\"",
+            );
+            return stand_in;
+        }
+    };
+    let orbit = match read {
+        Ok(o) => o,
+        Err(message) => {
+            r.fail(&key(name), message);
+            return stand_in;
+        }
+    };
+    // The observation's own keys are reported by themselves; the orbit is then not planned.
+    if let Ok(epoch) = ObservingEpoch::parse_utc(&observation.start_utc)
+        && !r.failed(&["observation.start", "observation.duration"])
+        && let Err(e) = orbit.plan(&epoch, observation.duration_s)
+    {
+        r.fail(&key(name), e.to_string());
+        return stand_in;
+    }
+    orbit
+}
+
+/// A TLE given as its two lines.
+fn tle_lines(lines: &[String]) -> Result<SpaceOrbit, String> {
+    match lines {
+        [l1, l2] => Tle::parse(l1, l2)
+            .map(|t| SpaceOrbit::Tle(Box::new(t)))
+            .map_err(|e| e.to_string()),
+        _ => Err(format!(
+            "a TLE is two lines, [\"1 ...\", \"2 ...\"]; {} given",
+            lines.len()
+        )),
+    }
+}
+
+/// A TLE from a file: its two lines, or a name line and the two lines.
+fn tle_file(path: &str) -> Result<SpaceOrbit, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path} cannot be read: {e}"))?;
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let pair = match lines.as_slice() {
+        [l1, l2] | [_, l1, l2] => [l1.to_string(), l2.to_string()],
+        _ => {
+            return Err(format!(
+                "{path} holds {} lines; give one TLE: two lines, or a name line and two lines",
+                lines.len()
+            ));
+        }
+    };
+    tle_lines(&pair).map_err(|e| format!("{path}: {e}"))
 }
 
 /// The orbit of one antenna (table 4-2), each element by its key.
