@@ -261,3 +261,69 @@ fn a_full_disk_is_named() {
     assert!(err.contains("screen.csv"), "the file is named: {err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Bad TLE and OEM orbits: each by its key (`space[k].orbit.…`), the TLE's line and columns
+/// or the ephemeris's file and line in the message, and the other antennas' keys still
+/// checked.
+#[test]
+fn bad_tle_and_oem_orbits_are_refused_by_key_and_line() {
+    // Line 1's checksum (its last digit) is 3; 4 is wrong.
+    let l1 = "1 00005U 58002B   00179.78495062  .00000023  00000-0  28098-4 0  4754";
+    let l2 = "2 00005  34.2682 348.7242 1859667 331.7664  19.3264 10.82419157413667";
+    let err = refused(
+        "tle-checksum",
+        &format!("[[space]]\norbit = {{ tle = [\"{l1}\", \"{l2}\"] }}\nodda = \"2 km\"\n"),
+        2,
+        &["space[0].orbit.tle", "space[0].odda"],
+    );
+    assert!(err.contains("checksum") && err.contains("line 1"), "{err}");
+    // A good TLE of June 2000 for the default observation of January 2007: too old.
+    let good = "1 00005U 58002B   00179.78495062  .00000023  00000-0  28098-4 0  4753";
+    let err = refused(
+        "tle-old",
+        &format!("[[space]]\norbit = {{ tle = [\"{good}\", \"{l2}\"] }}\n"),
+        1,
+        &["space[0].orbit.tle"],
+    );
+    assert!(err.contains("within 14 days"), "{err}");
+    refused(
+        "tle-one-line",
+        &format!("[[space]]\norbit = {{ tle = [\"{good}\"] }}\n"),
+        1,
+        &["space[0].orbit.tle"],
+    );
+    // Two sources at once.
+    refused(
+        "orbit-two",
+        &format!("[[space]]\norbit = {{ tle = [\"{good}\", \"{l2}\"], oem = \"x.oem\" }}\n"),
+        1,
+        &["space[0].orbit"],
+    );
+    // An OEM with an unsupported frame: file, line and frame named.
+    let dir = scratch("oem-frame");
+    let oem = dir.join("itrf.oem");
+    std::fs::write(
+        &oem,
+        "CCSDS_OEM_VERS = 2.0\nCREATION_DATE = 2026-12-17\nORIGINATOR = test\nMETA_START\n\
+         OBJECT_NAME = X\nOBJECT_ID = X\nCENTER_NAME = EARTH\nREF_FRAME = ITRF\n\
+         TIME_SYSTEM = UTC\nSTART_TIME = 2007-001T23:00:00\nSTOP_TIME = 2007-002T23:00:00\n\
+         META_STOP\n2007-001T23:00:00 7000 0 0 0 7.5 0\n",
+    )
+    .unwrap();
+    let err = refused(
+        "oem-frame",
+        &format!(
+            "[[space]]\norbit = {{ oem = \"{}\" }}\n[[space]]\nname = \"B\"\norbit = {{ oem = \"{}\" }}\n",
+            oem.display(),
+            dir.join("missing.oem").display()
+        ),
+        2,
+        &["space[0].orbit.oem", "space[1].orbit.oem"],
+    );
+    assert!(
+        err.contains("itrf.oem, line 12") && err.contains("REF_FRAME = ITRF"),
+        "{err}"
+    );
+    assert!(err.contains("missing.oem: cannot be read"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -63,6 +63,11 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         "figure 4-6: one space baseline, 0.3 / 1 Jy, C_w = 1",
         include_str!("presets/fig4-6.toml"),
     ),
+    (
+        "radioastron",
+        "a RadioAstron-like highly elliptical orbit (perigee 10,000 km, apogee 330,000 km) at 22 GHz",
+        include_str!("presets/radioastron.toml"),
+    ),
 ];
 
 /// A configuration problem. Each names where it is.
