@@ -300,7 +300,7 @@ fn bad_tle_and_oem_orbits_are_refused_by_key_and_line() {
         &["space[0].orbit"],
     );
     // An OEM with an unsupported frame: file, line and frame named.
-    let dir = scratch("oem-frame");
+    let dir = scratch("oem-files");
     let oem = dir.join("itrf.oem");
     std::fs::write(
         &oem,
@@ -321,7 +321,7 @@ fn bad_tle_and_oem_orbits_are_refused_by_key_and_line() {
         &["space[0].orbit.oem", "space[1].orbit.oem"],
     );
     assert!(
-        err.contains("itrf.oem, line 12") && err.contains("REF_FRAME = ITRF"),
+        err.contains("itrf.oem, line 8") && err.contains("REF_FRAME = ITRF"),
         "{err}"
     );
     assert!(err.contains("missing.oem: cannot be read"), "{err}");

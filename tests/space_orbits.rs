@@ -200,3 +200,61 @@ fn satellites_of_different_orbit_sources_fly_together() {
         "its own tracking network"
     );
 }
+
+/// `aris run --preset radioastron`: a highly elliptical orbit out to ~110,000 km gives a
+/// streak-shaped beam whose narrow width is set by the longest projected space baseline
+/// (a Gaussian fitted to the main lobe is 0.3 to 1.2 times lambda / B_max for any
+/// weighting), and an image with a coherence.
+#[test]
+fn the_radioastron_preset_runs_end_to_end_with_a_streak_beam() {
+    let dir = scratch("radioastron");
+    let out = dir.join("run");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_aris"))
+        .args(["run", "--quiet", "--preset", "radioastron", "--out"])
+        .arg(&out)
+        .output()
+        .expect("the aris binary runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let image = &summary["image"];
+    let (major, minor) = (
+        image["beam_major_uas"].as_f64().unwrap(),
+        image["beam_minor_uas"].as_f64().unwrap(),
+    );
+    let coherence = image["coherence"].as_f64().unwrap();
+    // The longest baseline projected on the sky: the satellite's distance from the Earth's
+    // centre across the line of sight, plus an Earth radius for the ground end.
+    let preset = aris::config::PRESETS
+        .iter()
+        .find(|p| p.0 == "radioastron")
+        .unwrap();
+    let (s, _) = load_text(preset.2, "radioastron").unwrap();
+    let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).unwrap();
+    let sat = stations.last().unwrap();
+    let w = source_unit_vector(s.target.ra_rad, s.target.dec_rad);
+    let b_max = (0..s.duration_s)
+        .step_by(60)
+        .map(|t| {
+            let r = nalgebra::Vector3::from(sat.sample(t).position_gcrs_m);
+            (r - w * r.dot(&w)).norm()
+        })
+        .fold(0.0f64, f64::max)
+        + EARTH_RADIUS_M;
+    let lambda_over_b_uas = 299_792_458.0 / s.sky_frequency_hz / b_max / 4.848_136_811e-12;
+    println!(
+        "beam {major:.1} x {minor:.1} uas, lambda/B_max {lambda_over_b_uas:.1} uas (B_max {:.0} km), coherence {coherence:.3}",
+        b_max / 1e3
+    );
+    assert!(b_max > 60_000e3, "{b_max} m");
+    assert!(
+        (0.3..1.2).contains(&(minor / lambda_over_b_uas)),
+        "{minor} uas vs {lambda_over_b_uas}"
+    );
+    assert!(
+        major > 5.0 * minor,
+        "one track of space baselines: a streak"
+    );
+    assert!(coherence > 0.0 && coherence <= 1.0, "{coherence}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

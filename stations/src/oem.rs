@@ -95,9 +95,9 @@ pub struct Oem {
 /// The metadata of a segment being read.
 #[derive(Default)]
 struct Meta {
-    center: Option<String>,
-    frame: Option<String>,
-    time_system: Option<String>,
+    center: Option<(String, usize)>,
+    frame: Option<(String, usize)>,
+    time_system: Option<(String, usize)>,
     useable_start: Option<(String, usize)>,
     useable_stop: Option<(String, usize)>,
 }
@@ -174,7 +174,7 @@ impl Oem {
                 }
                 "META_STOP" if block == Block::Meta => {
                     if let Some(seg) = current.as_mut() {
-                        let (rotation, scale) = meta_frame(&meta).map_err(|m| err(n, m))?;
+                        let (rotation, scale) = meta_frame(&meta, n).map_err(|(l, m)| err(l, m))?;
                         seg.1 = rotation;
                         seg.2 = scale;
                         seg.0.usable = useable(&meta, scale).map_err(|(l, m)| err(l, m))?;
@@ -342,9 +342,9 @@ fn read_meta(meta: &mut Meta, line: &str, n: usize) -> Result<(), String> {
         keyword(line).ok_or_else(|| format!("expected `KEYWORD = value` in META: \"{line}\""))?;
     let v = value.to_string();
     match key {
-        "CENTER_NAME" => meta.center = Some(v),
-        "REF_FRAME" => meta.frame = Some(v),
-        "TIME_SYSTEM" => meta.time_system = Some(v),
+        "CENTER_NAME" => meta.center = Some((v, n)),
+        "REF_FRAME" => meta.frame = Some((v, n)),
+        "TIME_SYSTEM" => meta.time_system = Some((v, n)),
         "USEABLE_START_TIME" => meta.useable_start = Some((v, n)),
         "USEABLE_STOP_TIME" => meta.useable_stop = Some((v, n)),
         "OBJECT_NAME"
@@ -359,15 +359,21 @@ fn read_meta(meta: &mut Meta, line: &str, n: usize) -> Result<(), String> {
     Ok(())
 }
 
-/// The rotation to the GCRS and the time scale of a segment's metadata.
-fn meta_frame(meta: &Meta) -> Result<(Matrix3<f64>, hifitime::TimeScale), String> {
-    let center = meta.center.as_deref().ok_or("META has no CENTER_NAME")?;
+/// The rotation to the GCRS and the time scale of a segment's metadata, closed at line
+/// `stop`; an error names the line of the offending keyword (`stop` for a missing one).
+fn meta_frame(
+    meta: &Meta,
+    stop: usize,
+) -> Result<(Matrix3<f64>, hifitime::TimeScale), (usize, String)> {
+    let missing = |key: &str| (stop, format!("META has no {key}"));
+    let (center, n) = meta.center.as_ref().ok_or_else(|| missing("CENTER_NAME"))?;
     if !center.eq_ignore_ascii_case("EARTH") {
-        return Err(format!(
-            "CENTER_NAME = {center}: only Earth-centred ephemerides (EARTH) are supported"
+        return Err((
+            *n,
+            format!("CENTER_NAME = {center}: only Earth-centred ephemerides (EARTH) are supported"),
         ));
     }
-    let frame = meta.frame.as_deref().ok_or("META has no REF_FRAME")?;
+    let (frame, n) = meta.frame.as_ref().ok_or_else(|| missing("REF_FRAME"))?;
     let rotation = match frame.to_ascii_uppercase().as_str() {
         "GCRF" | "ICRF" => Matrix3::identity(),
         "EME2000" => {
@@ -376,15 +382,16 @@ fn meta_frame(meta: &Meta) -> Result<(Matrix3<f64>, hifitime::TimeScale), String
             Matrix3::from_fn(|i, j| rb[i][j]).transpose()
         }
         _ => {
-            return Err(format!(
-                "REF_FRAME = {frame} is not supported (supported: EME2000, GCRF, ICRF)"
+            return Err((
+                *n,
+                format!("REF_FRAME = {frame} is not supported (supported: EME2000, GCRF, ICRF)"),
             ));
         }
     };
-    let system = meta
+    let (system, n) = meta
         .time_system
-        .as_deref()
-        .ok_or("META has no TIME_SYSTEM")?;
+        .as_ref()
+        .ok_or_else(|| missing("TIME_SYSTEM"))?;
     let scale = match system.to_ascii_uppercase().as_str() {
         "UTC" => hifitime::TimeScale::UTC,
         "TAI" => hifitime::TimeScale::TAI,
@@ -392,8 +399,11 @@ fn meta_frame(meta: &Meta) -> Result<(Matrix3<f64>, hifitime::TimeScale), String
         "GPS" => hifitime::TimeScale::GPST,
         "TDB" => hifitime::TimeScale::TDB,
         _ => {
-            return Err(format!(
-                "TIME_SYSTEM = {system} is not supported (supported: UTC, TAI, TT, GPS, TDB)"
+            return Err((
+                *n,
+                format!(
+                    "TIME_SYSTEM = {system} is not supported (supported: UTC, TAI, TT, GPS, TDB)"
+                ),
             ));
         }
     };

@@ -180,20 +180,20 @@ fn bad_files_are_refused_by_line_with_the_reason() {
             assert!(message.contains(w), "{w}: {message}");
         }
     };
-    // An unsupported frame, by name (line 9 is REF_FRAME; the error is at META_STOP).
+    // An unsupported frame, centre or time system: by name, at its line.
     refuse(
         &good.replace("REF_FRAME = GCRF", "REF_FRAME = ITRF"),
-        15,
+        9,
         &["ITRF", "EME2000, GCRF, ICRF"],
     );
     refuse(
         &good.replace("CENTER_NAME = EARTH", "CENTER_NAME = MOON"),
-        15,
+        8,
         &["MOON"],
     );
     refuse(
         &good.replace("TIME_SYSTEM = UTC", "TIME_SYSTEM = UT1"),
-        15,
+        10,
         &["UT1"],
     );
     // A data line with a missing number (line 18 is the second record).
@@ -206,6 +206,12 @@ fn bad_files_are_refused_by_line_with_the_reason() {
     swapped.swap(17, 18);
     refuse(&swapped.join("\n"), 19, &["increase"]);
     refuse("hello\n", 1, &["KEYWORD = value"]);
+    // A missing keyword: at the META_STOP that closes the block.
+    refuse(
+        &good.replace("TIME_SYSTEM = UTC\n", ""),
+        14,
+        &["no TIME_SYSTEM"],
+    );
     // An observation the ephemeris does not cover: by file, with the instant.
     let e = Oem::parse(&good, "short.oem")
         .unwrap()
