@@ -258,3 +258,30 @@ fn the_radioastron_preset_runs_end_to_end_with_a_streak_beam() {
     assert!(coherence > 0.0 && coherence <= 1.0, "{coherence}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Each satellite has its own orbit-determination model: ODDA and the frame the orbit is
+/// determined in. Determined in the GCRS (`od_frame = "celestial"`), the a priori orbit is
+/// untouched by the EOP errors (section 3.3), so its EOP delay term is zero; determined in the
+/// terrestrial frame (the default, on-board GPS), the EOP errors move it.
+#[test]
+fn each_satellite_has_its_own_orbit_determination_frame() {
+    let text = "[observation]\nduration = \"10 min\"\n[[space]]\n\
+                [[space]]\nname = \"GCRS_OD\"\nod_frame = \"celestial\"\n";
+    let (s, _) = load_text(text, "od.toml").unwrap();
+    let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).unwrap();
+    let n = stations.len();
+    let eop = |st: &stations::array::Station| {
+        (0..600)
+            .map(|t| st.sample(t).los[0].delay.earth_orientation_s.abs())
+            .fold(0.0f64, f64::max)
+    };
+    assert!(
+        eop(&stations[n - 2]) > 1e-13,
+        "terrestrial: EOP errors move it"
+    );
+    assert_eq!(eop(&stations[n - 1]), 0.0, "celestial: untouched");
+    let err = load_text("[[space]]\nod_frame = \"inertial\"\n", "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("space[0].od_frame"), "{err}");
+}

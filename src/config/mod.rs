@@ -192,8 +192,8 @@ impl From<ConfigError> for ConfigErrors {
 }
 
 /// Keys a layer may add although the default does not have them: the calibrator band of
-/// multi-frequency phase referencing (section 5.1) and an orbiting antenna's orbit from a TLE
-/// or an ephemeris. They stay out of the default so that an
+/// multi-frequency phase referencing (section 5.1), an orbiting antenna's orbit from a TLE or
+/// an ephemeris, and the frame its orbit is determined in. They stay out of the default so that an
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
 pub const OPTIONAL_KEYS: &[&str] = &[
@@ -204,6 +204,7 @@ pub const OPTIONAL_KEYS: &[&str] = &[
     "ground.calibrator_zenith_opacity",
     "space[].calibrator_sefd",
     "space[].orbit",
+    "space[].od_frame",
 ];
 
 /// `space[3].sefd` -> `space[].sefd`.

@@ -164,6 +164,9 @@ pub struct RawSpace {
     pub link_blocked_azimuth: Vec<String>,
     pub link_blocked_below: String,
     pub odda: String,
+    /// The frame the orbit is determined in, "terrestrial" or "celestial" (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub od_frame: Option<String>,
     /// The orbit from a TLE or an OEM ephemeris instead of the Keplerian keys (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orbit: Option<RawOrbit>,

@@ -26,6 +26,7 @@ use recordings::SwitchingSchedule;
 use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, SpaceSpec, Station};
 use stations::ephemeris::SpaceOrbit;
 use stations::geometric_errors::GeometricErrorConfig;
+use stations::geometric_errors::OrbitFrame;
 use stations::ionosphere::IonosphereParams;
 use stations::tracking::SpaceLink;
 use stations::troposphere::TroposphereParams;
@@ -90,6 +91,7 @@ pub struct ArrayKey {
 struct SpaceKey {
     code: String,
     orbit: SpaceOrbit,
+    od_frame: OrbitFrame,
     eclipse: bool,
     link: Option<SpaceLink>,
 }
@@ -145,6 +147,7 @@ fn space_key(sp: &SpaceSpec) -> SpaceKey {
     let SpaceSpec {
         code,
         orbit,
+        od_frame,
         eclipse,
         link,
         sefd_jy: _,
@@ -154,6 +157,7 @@ fn space_key(sp: &SpaceSpec) -> SpaceKey {
     SpaceKey {
         code: code.clone(),
         orbit: orbit.clone(),
+        od_frame: *od_frame,
         eclipse: *eclipse,
         link: link.clone(),
     }

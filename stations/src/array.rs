@@ -44,7 +44,7 @@ use crate::ephemeris::{PlannedOrbit, SpaceOrbit};
 use crate::frames::{Direction, EarthFrame, FrameError, limb_angle_rad, source_unit_vector};
 use crate::geometric_errors::{
     CalibratorPositionError, GeometricError, GeometricErrorConfig, GeometricErrors, OdErrorModel,
-    StationPositionError,
+    OrbitFrame, StationPositionError,
 };
 use crate::ionosphere::{
     IonosphereError, IonosphereParams, IonosphereScreen, LocalClock, PlannedTec,
@@ -154,6 +154,9 @@ pub struct SpaceSpec {
     pub link: Option<SpaceLink>,
     /// Orbit-determination displacement at apogee, ODDA (section 4.1.2), m.
     pub odda_m: f64,
+    /// The frame this antenna's orbit is determined in (section 3.3: on-board GPS in the
+    /// terrestrial frame, EOP errors then displacing the a priori orbit; or in the GCRS).
+    pub od_frame: OrbitFrame,
 }
 
 /// Orbital elements in the form of table 4-2.
@@ -714,6 +717,7 @@ impl ArrayPlan {
         errors.od = OdErrorModel {
             odda_m: spec.odda_m,
         };
+        errors.orbit_frame = spec.od_frame;
         let mut tracks = Tracks::with_capacity(self.cfg.duration_s as usize);
         for t in 0..self.cfg.duration_s {
             self.space_second(spec, &orbit, &errors, directions, t, &mut tracks)?;

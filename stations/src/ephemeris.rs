@@ -162,9 +162,9 @@ impl PlannedOrbit {
             PlannedOrbit::Tle(_) => {
                 let scales = epoch
                     .scales(t_s)
-                    .map_err(|e| crate::tle::TleError::Propagation(e.to_string()))?;
+                    .map_err(|e| crate::tle::TleError::Time(e.to_string()))?;
                 crate::frames::EarthFrame::at(&scales)
-                    .map_err(|e| crate::tle::TleError::Propagation(e.to_string()))?
+                    .map_err(|e| crate::tle::TleError::Time(e.to_string()))?
                     .cirs_to_gcrs
             }
             _ => Matrix3::identity(),

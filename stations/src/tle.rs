@@ -32,8 +32,8 @@
 //!
 //! # How far from its epoch a TLE is used
 //! The error of an SGP4 prediction grows with the time from the element set's epoch: for
-//! low orbits about a kilometre at the epoch and typically a few kilometres a day later
-//! (Vallado et al. 2006 discuss this growth; it is why element sets are refit daily). We refuse
+//! low orbits it is commonly quoted as about a kilometre at the epoch and a few kilometres a
+//! day later, which is why element sets are refit daily. The limit is our choice: we refuse
 //! an observation any second of which is more than [`MAX_TLE_AGE_S`] (14 days) from the epoch:
 //! by then the along-track error of a low orbit is tens of kilometres, and which sources the
 //! Earth hides, when the satellite is eclipsed and which tracking station sees it no longer
@@ -58,6 +58,9 @@ pub enum TleError {
     /// The elements are outside what SGP4 accepts.
     #[error("the elements are not usable by SGP4: {0}")]
     Elements(String),
+    /// The observation's time scales or Earth frame could not be had for the TLE's frames.
+    #[error("the observation's time scales: {0}")]
+    Time(String),
     /// SGP4 failed at a time (the orbit decayed or its eccentricity left [0, 1)).
     #[error("SGP4 propagation failed: {0}")]
     Propagation(String),
@@ -157,9 +160,7 @@ impl Tle {
                 max_days: MAX_TLE_AGE_S / 86_400.0,
             });
         }
-        let start_utc = epoch
-            .utc(0.0)
-            .map_err(|e| TleError::Propagation(e.to_string()))?;
+        let start_utc = epoch.utc(0.0).map_err(|e| TleError::Time(e.to_string()))?;
         Ok(PlannedTle {
             tle: self.clone(),
             offset_s,

@@ -17,6 +17,7 @@ use std::f64::consts::PI;
 
 use stations::array::{OrbitHeights, SpaceSpec};
 use stations::ephemeris::SpaceOrbit;
+use stations::geometric_errors::OrbitFrame;
 use stations::oem::Oem;
 use stations::time::ObservingEpoch;
 use stations::tle::Tle;
@@ -119,10 +120,22 @@ fn antenna(
         |v| (0.0..=1000.0).contains(&v),
         "must be from 0 to 1000 m",
     );
+    let od_frame = match sp.od_frame.as_deref() {
+        None | Some("terrestrial") => OrbitFrame::Terrestrial,
+        Some("celestial") => OrbitFrame::Celestial,
+        Some(other) => {
+            r.fail(
+                &key("od_frame"),
+                format!("\"{other}\" must be \"terrestrial\" or \"celestial\""),
+            );
+            OrbitFrame::Terrestrial
+        }
+    };
     SpaceSpec {
         code: sp.name.clone(),
         sefd_jy,
         calibrator_sefd_jy,
+        od_frame,
         orbit,
         eclipse: sp.eclipse,
         link,
