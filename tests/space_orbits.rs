@@ -201,7 +201,7 @@ fn satellites_of_different_orbit_sources_fly_together() {
     );
 }
 
-/// `aris run --preset radioastron`: a highly elliptical orbit out to ~110,000 km gives a
+/// `aris run --preset radioastron`: a highly elliptical orbit out to ~140,000 km gives a
 /// streak-shaped beam whose narrow width is set by the longest projected space baseline
 /// (a Gaussian fitted to the main lobe is 0.3 to 1.2 times lambda / B_max for any
 /// weighting), and an image with a coherence.
