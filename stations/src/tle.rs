@@ -116,18 +116,6 @@ impl Tle {
         })
     }
 
-    /// The two lines.
-    #[must_use]
-    pub fn lines(&self) -> &[String; 2] {
-        &self.lines
-    }
-
-    /// The element set's epoch (UTC scale).
-    #[must_use]
-    pub fn epoch(&self) -> hifitime::Epoch {
-        self.epoch
-    }
-
     /// Position (m) and velocity (m/s) in TEME, `minutes` after the epoch.
     ///
     /// # Errors
