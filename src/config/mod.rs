@@ -63,6 +63,11 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         "figure 4-6: one space baseline, 0.3 / 1 Jy, C_w = 1",
         include_str!("presets/fig4-6.toml"),
     ),
+    (
+        "radioastron",
+        "a RadioAstron-like highly elliptical orbit (perigee 10,000 km, apogee 330,000 km) at 22 GHz",
+        include_str!("presets/radioastron.toml"),
+    ),
 ];
 
 /// A configuration problem. Each names where it is.
@@ -187,7 +192,8 @@ impl From<ConfigError> for ConfigErrors {
 }
 
 /// Keys a layer may add although the default does not have them: the calibrator band of
-/// multi-frequency phase referencing (section 5.1). They stay out of the default so that an
+/// multi-frequency phase referencing (section 5.1), an orbiting antenna's orbit from a TLE or
+/// an ephemeris, and the frame its orbit is determined in. They stay out of the default so that an
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
 pub const OPTIONAL_KEYS: &[&str] = &[
@@ -197,6 +203,8 @@ pub const OPTIONAL_KEYS: &[&str] = &[
     "ground.calibrator_sefd_zenith",
     "ground.calibrator_zenith_opacity",
     "space[].calibrator_sefd",
+    "space[].orbit",
+    "space[].od_frame",
 ];
 
 /// `space[3].sefd` -> `space[].sefd`.

@@ -23,8 +23,10 @@ use anyhow::{Context, Result, anyhow};
 use rayon::prelude::*;
 
 use recordings::SwitchingSchedule;
-use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, OrbitHeights, SpaceSpec, Station};
+use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, SpaceSpec, Station};
+use stations::ephemeris::SpaceOrbit;
 use stations::geometric_errors::GeometricErrorConfig;
+use stations::geometric_errors::OrbitFrame;
 use stations::ionosphere::IonosphereParams;
 use stations::tracking::SpaceLink;
 use stations::troposphere::TroposphereParams;
@@ -88,8 +90,8 @@ pub struct ArrayKey {
 #[derive(Debug, PartialEq)]
 struct SpaceKey {
     code: String,
-    elements: OrbitHeights,
-    j2: bool,
+    orbit: SpaceOrbit,
+    od_frame: OrbitFrame,
     eclipse: bool,
     link: Option<SpaceLink>,
 }
@@ -144,8 +146,8 @@ fn ground_key(g: &GroundSpec) -> (String, f64) {
 fn space_key(sp: &SpaceSpec) -> SpaceKey {
     let SpaceSpec {
         code,
-        elements,
-        j2,
+        orbit,
+        od_frame,
         eclipse,
         link,
         sefd_jy: _,
@@ -154,8 +156,8 @@ fn space_key(sp: &SpaceSpec) -> SpaceKey {
     } = sp;
     SpaceKey {
         code: code.clone(),
-        elements: *elements,
-        j2: *j2,
+        orbit: orbit.clone(),
+        od_frame: *od_frame,
         eclipse: *eclipse,
         link: link.clone(),
     }
