@@ -52,7 +52,7 @@ const ATMOSPHERE_SOURCE_SECOND_BYTES: f64 = 32.0;
 /// and ionosphere), per planning worker.
 const PLANNED_SIGHT_BYTES: f64 = 64.0;
 
-/// One kept fringe-channel awaiting uniform weighting (`imager::Imager`'s pending record:
+/// One kept fringe-channel awaiting uniform or robust weighting (`imager::Imager`'s pending record:
 /// grid position, weighting cell, visibility, weight), times the mean over-allocation of a
 /// growing vector.
 const PENDING_BYTES: f64 = 48.0 * 1.5;
@@ -216,7 +216,7 @@ pub fn estimate(s: &Settings, work: Work) -> Estimate {
     let mut per_simulation = Vec::new();
     if work != Work::Stations {
         let imagers = if bigradient { 2.0 } else { 1.0 };
-        let pending = if s.imaging.uniform {
+        let pending = if s.imaging.weighting != imager::Weighting::Natural {
             target_fringes * channels * PENDING_BYTES * imagers
         } else {
             0.0

@@ -58,7 +58,7 @@ fn thermal_only(schedule: SwitchingSchedule) -> Settings {
     s.target.model = correlator::SourceModel::point(1e-6);
     s.imaging.pixels = 1024;
     s.imaging.pixel_size_rad = 0.8e-3 / 3600.0 * DEG;
-    s.imaging.uniform = false;
+    s.imaging.weighting = imager::Weighting::Natural;
     s.imaging.max_iterations = 0;
     s
 }

@@ -74,7 +74,7 @@ fn dump(s: &config::Settings, r: &pipeline::RunResult) -> Value {
         "pixel_size_rad": im.pixel_size_rad,
         "clean_box": s.imaging.clean_box,
         "loop_gain": s.imaging.loop_gain,
-        "uniform": s.imaging.uniform,
+        "uniform": s.imaging.weighting == imager::Weighting::Uniform,
         "image": {
             "peak_jy_per_beam": im.peak.flux_jy_per_beam,
             "l_rad": im.peak.l_rad,

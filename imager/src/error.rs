@@ -51,6 +51,14 @@ pub enum ImagerError {
         /// Requested threshold in Jy/beam.
         threshold_jy: f64,
     },
+    /// The robustness of Briggs or AIPS robust weighting is not finite or too large.
+    #[error("robustness {robust} is not a number from -{max} to {max}")]
+    BadRobust {
+        /// Requested robustness.
+        robust: f64,
+        /// Largest accepted |robustness|.
+        max: f64,
+    },
     /// `finish` was called before any visibility was added.
     #[error("no visibilities were added")]
     NoVisibilities,

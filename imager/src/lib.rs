@@ -54,8 +54,10 @@
 //!   the box; `dirty_beam` returns its central pixels x pixels.
 //! * Weighting: natural (w), or uniform — w divided by the summed natural weight in the
 //!   record's nearest cell of the image-sized uv grid (cell du), the Hermitian partners
-//!   included (as AIPS/CASA do with UVBOX = 0).  Uniform weighting keeps the records in
-//!   memory (48 bytes each) until `finish`; natural weighting grids them in `add`.
+//!   included (as AIPS/CASA do with UVBOX = 0) — or robust between the two, in CASA's
+//!   Briggs convention or AIPS IMAGR's ROBUST convention ([`Weighting`]).  Uniform and
+//!   robust weighting keep the records in memory (48 bytes each) until `finish`;
+//!   natural weighting grids them in `add`.
 //! * FFT with rustfft, planned once in [`Imager::new`].
 //! * Hogbom CLEAN (`clean.rs`) in the centred box; automatic threshold = 3 x rms of the
 //!   residual outside the box, re-evaluated after each subtraction.
@@ -99,14 +101,35 @@ pub struct Visibility {
     pub weight: f64,
 }
 
-/// Visibility weighting scheme (section 4.2.1 uses uniform weighting).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// Visibility weighting scheme (section 4.2.1 uses uniform weighting).  In every scheme
+/// `W_k` is the summed statistical weight of a record's nearest cell of the image-sized
+/// uv grid, Hermitian partners included (UVBOX = 0 in AIPS, npixels = 0 in CASA).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Weighting {
     /// Weight divided by the summed weight of its uv cell (Hermitian partners included).
     Uniform,
     /// The statistical weight as given.
     Natural,
+    /// CASA's Briggs weighting, as CASA documents it (`weighting = 'briggs'`):
+    /// `w_i = omega_i / (1 + W_k f^2)` with
+    /// `f^2 = (5 * 10^-R)^2 / (sum_k W_k^2 / sum_i omega_i)`, R = `robust`.  R -> -inf
+    /// tends to uniform weighting, R -> +inf to natural.
+    Briggs {
+        /// The robustness R, within [`MAX_ROBUST`] of 0.
+        robust: f64,
+    },
+    /// AIPS IMAGR's ROBUST, as its help defines it: `w_i = omega_i / (W_k + S)` with
+    /// `S = 10^ROBUST * <W_k> / 5`, `<W_k>` the average of the cell sums over all
+    /// visibilities (not weighted).  ROBUST < -4 is close to uniform, > 4 to natural.
+    AipsRobust {
+        /// The ROBUST adverb, within [`MAX_ROBUST`] of 0.
+        robust: f64,
+    },
 }
+
+/// Largest |robustness| accepted: beyond it both conventions equal the uniform or natural
+/// limit to double precision, and `10^(2R)` would soon overflow.
+pub const MAX_ROBUST: f64 = 20.0;
 
 /// Imaging parameters (section 4.2.1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -178,6 +201,14 @@ impl ImagerConfig {
             && !(t.is_finite() && t >= 0.0)
         {
             return Err(ImagerError::BadThreshold { threshold_jy: t });
+        }
+        if let Weighting::Briggs { robust } | Weighting::AipsRobust { robust } = self.weighting
+            && !(robust.abs() <= MAX_ROBUST)
+        {
+            return Err(ImagerError::BadRobust {
+                robust,
+                max: MAX_ROBUST,
+            });
         }
         Ok(())
     }
@@ -279,7 +310,7 @@ impl ImageProducts {
     }
 }
 
-/// A stored record awaiting uniform weighting: grid position, weighting cell,
+/// A stored record awaiting uniform or robust weighting: grid position, weighting cell,
 /// visibility, weight.
 #[derive(Debug, Clone, Copy)]
 struct Pending {
@@ -299,9 +330,9 @@ pub struct Imager {
     correction: Vec<f64>,
     forward_2n: fft::Fft2,
     inverse_2n: fft::Fft2,
-    /// Uniform weighting only: records kept until the cell weights are known.
+    /// Uniform and robust weighting: records kept until the cell weights are known.
     pending: Vec<Pending>,
-    /// Uniform weighting only: summed natural weight per nearest cell.
+    /// Uniform and robust weighting: summed natural weight per nearest cell.
     density: Option<weighting::CellDensity>,
     n_added: usize,
     n_gridded: usize,
@@ -316,8 +347,8 @@ impl Imager {
         let n = cfg.pixels;
         let mut planner = FftPlanner::new();
         let density = match cfg.weighting {
-            Weighting::Uniform => Some(weighting::CellDensity::new(n, cfg.pixel_size_rad)),
             Weighting::Natural => None,
+            _ => Some(weighting::CellDensity::new(n, cfg.pixel_size_rad)),
         };
         Ok(Imager {
             gridder: Gridder::new(2 * n, cfg.pixel_size_rad),
@@ -399,9 +430,14 @@ impl Imager {
             });
         }
         if let Some(density) = &self.density {
-            for p in &self.pending {
-                let total = density.total(p.cell);
-                self.gridder.add(p.x, p.y, p.vis, p.weight / total);
+            let records = || {
+                self.pending
+                    .iter()
+                    .map(|p| (p.weight, density.total(p.cell)))
+            };
+            let rule = weighting::DensityRule::new(self.cfg.weighting, records());
+            for (p, (omega, total)) in self.pending.iter().zip(records()) {
+                self.gridder.add(p.x, p.y, p.vis, rule.weight(omega, total));
             }
         }
         self.pending = Vec::new();

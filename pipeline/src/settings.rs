@@ -56,8 +56,9 @@ pub struct ImagingSettings {
     pub loop_gain: f64,
     /// CLEAN iteration limit.
     pub max_iterations: usize,
-    /// Uniform (true) or natural weighting.
-    pub uniform: bool,
+    /// Visibility weighting (uniform in the paper; natural, or robust in CASA's or AIPS's
+    /// convention, on request).
+    pub weighting: imager::Weighting,
     /// Image only the baselines with an orbiting antenna (figures 4-13, 4-16).
     pub space_baselines_only: bool,
 }

@@ -17,7 +17,7 @@ use anyhow::{Context, Result};
 
 use calibrator::Calibrator;
 use correlator::Correlator;
-use imager::{Imager, ImagerConfig, Visibility, Weighting};
+use imager::{Imager, ImagerConfig, Visibility};
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch, StreamMessage, encode};
 use recordings::{RunHeader, SourceRole, StationKind, StationSample};
 
@@ -422,11 +422,7 @@ impl ImagingTap {
             loop_gain: s.imaging.loop_gain,
             max_iterations: s.imaging.max_iterations,
             threshold_jy: None,
-            weighting: if s.imaging.uniform {
-                Weighting::Uniform
-            } else {
-                Weighting::Natural
-            },
+            weighting: s.imaging.weighting,
         };
         let imager = Imager::new(config)?;
         let primary_only = match s.bigradient {

@@ -225,6 +225,8 @@ pub struct RawImaging {
     pub clean_box: i64,
     pub loop_gain: f64,
     pub max_iterations: i64,
-    pub weighting: String,
+    /// `"uniform"`, `"natural"`, or a table `{ robust = R, convention = "briggs" | "aips" }`;
+    /// read by `resolve::imaging`, which names each bad part by its key.
+    pub weighting: toml::Value,
     pub baselines: String,
 }

@@ -6,10 +6,11 @@
 //! image, a loop gain in (0, 1]. The rules here are the same or stricter (at most 8192
 //! pixels, at most 10^7 iterations), so that whatever this accepts, the imager accepts.
 
+use imager::Weighting;
 use pipeline::settings::ImagingSettings;
 
 use super::Resolver;
-use crate::config::quantity::Dimension;
+use crate::config::quantity::{Dimension, shown};
 use crate::config::raw::RawImaging;
 
 /// Resolve `[imaging]`.
@@ -46,17 +47,7 @@ pub(super) fn resolve(r: &mut Resolver, im: &RawImaging) -> ImagingSettings {
             format!("{}: must be 0 to 10000000", im.max_iterations),
         );
     }
-    let uniform = match im.weighting.as_str() {
-        "uniform" => true,
-        "natural" => false,
-        other => {
-            r.fail(
-                "imaging.weighting",
-                format!("\"{other}\": must be \"uniform\" or \"natural\""),
-            );
-            true
-        }
-    };
+    let weighting = weighting(r, &im.weighting);
     let space_baselines_only = match im.baselines.as_str() {
         "all" => false,
         "space" => true,
@@ -81,7 +72,73 @@ pub(super) fn resolve(r: &mut Resolver, im: &RawImaging) -> ImagingSettings {
         clean_box: im.clean_box as usize,
         loop_gain: im.loop_gain,
         max_iterations: im.max_iterations as usize,
-        uniform,
+        weighting,
         space_baselines_only,
+    }
+}
+
+/// `imaging.weighting`: `"uniform"`, `"natural"`, or robust weighting as the table
+/// `{ robust = R, convention = "briggs" }` (CASA's Briggs) or `convention = "aips"` (AIPS
+/// IMAGR's ROBUST); the imager's [`imager::Weighting`] documents both formulas.
+fn weighting(r: &mut Resolver, value: &toml::Value) -> Weighting {
+    const KEY: &str = "imaging.weighting";
+    const EXPECTED: &str = "must be \"uniform\", \"natural\" or \
+        { robust = <number>, convention = \"briggs\" | \"aips\" }";
+    let table = match value {
+        toml::Value::String(s) if s == "uniform" => return Weighting::Uniform,
+        toml::Value::String(s) if s == "natural" => return Weighting::Natural,
+        toml::Value::String(s) => {
+            r.fail(KEY, format!("\"{}\": {EXPECTED}", shown(s)));
+            return Weighting::Uniform;
+        }
+        toml::Value::Table(t) => t,
+        other => {
+            r.fail(KEY, format!("a {}: {EXPECTED}", other.type_str()));
+            return Weighting::Uniform;
+        }
+    };
+    for key in table.keys() {
+        if key != "robust" && key != "convention" {
+            r.fail(
+                &format!("{KEY}.{}", shown(key)),
+                "unknown key: a robust weighting has only `robust` and `convention`",
+            );
+        }
+    }
+    let robust = match table.get("robust") {
+        Some(toml::Value::Float(x)) => *x,
+        Some(toml::Value::Integer(i)) => *i as f64,
+        Some(_) | None => {
+            r.fail(&format!("{KEY}.robust"), "must be a number (e.g. 0.0)");
+            0.0
+        }
+    };
+    if !(robust.abs() <= imager::MAX_ROBUST) {
+        r.fail(
+            &format!("{KEY}.robust"),
+            format!("{robust}: must be from -{0} to {0}", imager::MAX_ROBUST),
+        );
+    }
+    match table.get("convention").and_then(toml::Value::as_str) {
+        Some("briggs") => Weighting::Briggs { robust },
+        Some("aips") => Weighting::AipsRobust { robust },
+        Some(other) => {
+            r.fail(
+                &format!("{KEY}.convention"),
+                format!(
+                    "\"{}\": must be \"briggs\" (CASA) or \"aips\" (AIPS IMAGR ROBUST)",
+                    shown(other)
+                ),
+            );
+            Weighting::Uniform
+        }
+        None => {
+            r.fail(
+                &format!("{KEY}.convention"),
+                "missing or not a string: say \"briggs\" (CASA) or \"aips\" (AIPS IMAGR \
+                 ROBUST); the two scale the robustness differently",
+            );
+            Weighting::Uniform
+        }
     }
 }

@@ -247,6 +247,58 @@ mod tests {
         );
     }
 
+    /// Weighting: the two names, robust weighting in each convention (opt-in: the default
+    /// stays uniform), and every bad part refused by its own key.
+    #[test]
+    fn weighting_is_a_name_or_a_robust_table() {
+        use imager::Weighting;
+        let w = |text: &str| accepted(&format!("[imaging]\n{text}\n")).imaging.weighting;
+        assert_eq!(accepted("").imaging.weighting, Weighting::Uniform);
+        assert_eq!(w("weighting = \"natural\""), Weighting::Natural);
+        assert_eq!(
+            w("weighting = { robust = -0.5, convention = \"briggs\" }"),
+            Weighting::Briggs { robust: -0.5 }
+        );
+        assert_eq!(
+            w("weighting = { robust = 1, convention = \"aips\" }"),
+            Weighting::AipsRobust { robust: 1.0 }
+        );
+        for (text, key) in [
+            ("weighting = \"robust\"", "imaging.weighting"),
+            ("weighting = 0.5", "imaging.weighting"),
+            (
+                "weighting = { robust = 0.0 }",
+                "imaging.weighting.convention",
+            ),
+            (
+                "weighting = { robust = 0.0, convention = \"casa\" }",
+                "imaging.weighting.convention",
+            ),
+            (
+                "weighting = { convention = \"aips\" }",
+                "imaging.weighting.robust",
+            ),
+            (
+                "weighting = { robust = \"0\", convention = \"aips\" }",
+                "imaging.weighting.robust",
+            ),
+            (
+                "weighting = { robust = 21.0, convention = \"aips\" }",
+                "imaging.weighting.robust",
+            ),
+            (
+                "weighting = { robust = nan, convention = \"briggs\" }",
+                "imaging.weighting.robust",
+            ),
+            (
+                "weighting = { robust = 0.0, convention = \"aips\", npixels = 0 }",
+                "imaging.weighting.npixels",
+            ),
+        ] {
+            refused_by(&format!("[imaging]\n{text}\n"), key);
+        }
+    }
+
     /// The images the configuration accepts at the edges of its rules, the imager builds.
     #[test]
     fn the_images_accepted_the_imager_builds() {
