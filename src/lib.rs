@@ -14,6 +14,7 @@ pub mod interrupt;
 pub mod live;
 pub mod memory;
 pub mod output;
+pub mod paper;
 pub mod plots;
 pub mod record;
 pub mod replay;

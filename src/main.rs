@@ -63,6 +63,9 @@ enum Command {
     /// Figures and a markdown page (report.md) of a finished sweep, beside the paper's
     /// conclusions.
     Report(commands::report::Args),
+    /// What the paper reports, run again and beside ours: runs/paper/ (or --out) gets
+    /// report.md, index.html, results.json and the figures; --quick in under 3 minutes.
+    Paper(commands::paper::Args),
     /// Print configurations.
     Config {
         #[command(subcommand)]
@@ -81,6 +84,7 @@ fn main() -> ExitCode {
         Command::Calibrators(a) => commands::calibrators::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Report(a) => commands::report::run(a),
+        Command::Paper(a) => commands::paper::run(a),
         Command::Stage(args) => commands::stage::run(args),
         Command::Config { what } => commands::config::run(what),
     };

@@ -16,6 +16,7 @@ pub mod calibrators;
 pub mod config;
 pub mod export;
 pub mod inspect;
+pub mod paper;
 pub mod replay;
 pub mod report;
 pub mod run;

@@ -1,0 +1,91 @@
+//! Section 4.2.1's synthesized beam: the default observation (15 h, VSOP-2 + VLBA) imaged
+//! with uniform weighting at 43 GHz, and its size at 8.4 and 22 GHz relative to it.
+
+use anyhow::{Result, anyhow};
+use imager::Beam;
+
+use super::{Item, Verdict, within};
+use crate::config::Sources;
+
+const UAS: f64 = std::f64::consts::PI / 180.0 / 3600.0 / 1e6;
+
+/// The restoring beam of the standard observation under `presets`.
+fn beam(presets: &[&str]) -> Result<Beam> {
+    let presets: Vec<String> = presets.iter().map(|p| p.to_string()).collect();
+    let (s, text) = crate::config::load(&Sources {
+        presets: &presets,
+        file: None,
+    })
+    .map_err(|e| anyhow!("{e}"))?;
+    let planned = pipeline::plan(&s, &text, &crate::interrupt::stop)?;
+    let r = pipeline::simulate_here(&s, planned.header, &planned.stations, true)?;
+    Ok(r.image.restoring_beam)
+}
+
+/// The beam's linear size: the geometric mean of its axes.
+fn size(b: &Beam) -> f64 {
+    (b.major_rad * b.minor_rad).sqrt()
+}
+
+fn show(b: &Beam) -> String {
+    format!(
+        "{:.1} x {:.1} uas at PA {:.0} deg",
+        b.major_rad / UAS,
+        b.minor_rad / UAS,
+        b.position_angle_rad.to_degrees()
+    )
+}
+
+/// The three beam items: the 43-GHz beam, and the 8.4/43 and 22/43 size ratios.
+pub fn items() -> Result<Vec<Item>> {
+    let (b43, (b22, b8)) = rayon::join(
+        || beam(&[]),
+        || rayon::join(|| beam(&["22ghz"]), || beam(&["8ghz"])),
+    );
+    let (b43, b22, b8) = (b43?, b22?, b8?);
+    let quote = "\"A typical beam size at 43 GHz with uniform weighting was 80 and 38 uas for \
+                 the major and minor axes, respectively, with a position angle of 86 deg. At \
+                 8.4 and 22 GHz the beam size increased by factors of 5.1 and 2.0\"";
+    let major_ok = within(b43.major_rad / UAS, 80.0, 4.0) && within(b43.minor_rad / UAS, 38.0, 2.0);
+    let mut items = vec![Item {
+        id: "beam/43".into(),
+        source: "section 4.2.1".into(),
+        what: "synthesized (restoring) beam at 43 GHz, uniform weighting".into(),
+        paper: format!("{quote}: 80 x 38 uas at PA 86 deg"),
+        ours: show(&b43),
+        tolerance: "5 % on each axis".into(),
+        verdict: Verdict::of(major_ok),
+        explanation: (!major_ok).then(|| {
+            "Our gridding, uniform weighting and beam fit agree with CASA: CASA 6.7 tclean with \
+             uniform weighting on our exported visibilities gives 42.1 x 23.6 uas at PA 87.6 deg \
+             (measured outside this project, issue 19). Natural weighting gives 267 x 247 uas, \
+             and no ROBUST value gives both 80 x 38 uas and the band ratios. The difference lies \
+             in what is imaged (which arcs of the orbit survive the tracking and link \
+             constraints, the orbit as ARIS set it up), in AIPS's beam fit, or in the paper; \
+             the ratios below agree, so the uv coverage scales with frequency as the paper's."
+                .to_string()
+        }),
+        figures: Vec::new(),
+    }];
+    for (ghz, b, paper) in [("8.4", &b8, 5.1), ("22", &b22, 2.0)] {
+        let ratio = size(b) / size(&b43);
+        let ok = within(ratio, paper, 0.1);
+        items.push(Item {
+            id: format!("beam/{ghz}-over-43"),
+            source: "section 4.2.1".into(),
+            what: format!("beam size at {ghz} GHz over that at 43 GHz"),
+            paper: format!("{quote}: {paper}"),
+            ours: format!(
+                "{ratio:.2} (geometric mean of the axes; major {:.2}, minor {:.2}; beam {})",
+                b.major_rad / b43.major_rad,
+                b.minor_rad / b43.minor_rad,
+                show(b)
+            ),
+            tolerance: "0.1 (one unit of the quoted digit)".into(),
+            verdict: Verdict::of(ok),
+            explanation: None,
+            figures: Vec::new(),
+        });
+    }
+    Ok(items)
+}

@@ -1,0 +1,199 @@
+//! Figures 4-9 to 4-16 through the built-in sweeps (`crate::sweep`): each sweep runs in
+//! `out/sweeps/<name>` (so it resumes as any sweep does), `aris report`'s figures and
+//! checks are made there, and every `[[claim]]` of the sweep file (the paper's sentence,
+//! quoted) becomes an item.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, bail};
+use indicatif::ProgressBar;
+
+use super::{Item, Verdict};
+use crate::sweep::{self, report};
+
+/// The sweeps run, in order (fig4-10 is fig4-9's grid, drawn as its offset plot).
+pub const SWEEPS: [&str; 7] = [
+    "fig4-9", "fig4-11", "fig4-12", "fig4-13", "fig4-14", "fig4-15", "fig4-16",
+];
+
+/// Position angles of a full run (the paper's 16) and of `--quick`.
+pub const ANGLES: (i64, i64) = (16, 2);
+
+/// The observation length of the sweep simulations under `--quick`: 20 min, and 1 h for
+/// the sweeps that image only the space baselines (the satellite's first 20 min of the
+/// standard observation give them no calibrated fringes).
+pub const QUICK_DURATION: (&str, &str) = ("20 min", "1 h");
+
+/// The `--quick` observation length of the sweep `head` (its `[sweep]` table).
+fn quick_duration(head: &toml::Table) -> &'static str {
+    match head.get("space_baselines_only") {
+        Some(toml::Value::Boolean(true)) => QUICK_DURATION.1,
+        _ => QUICK_DURATION.0,
+    }
+}
+
+/// Steps of the progress bar the sweeps take: one per sweep.
+pub fn steps(_quick: bool) -> u64 {
+    SWEEPS.len() as u64
+}
+
+/// The sweep file of `name` at the run's fidelity: its position angles set, and under
+/// `--quick` the observation shortened.
+fn sweep_text(name: &str, quick: bool) -> Result<String> {
+    let mut table: toml::Table = toml::from_str(sweep::preset(name)?)
+        .with_context(|| format!("the built-in sweep {name}"))?;
+    let angles = if quick { ANGLES.1 } else { ANGLES.0 };
+    let section = |t: &mut toml::Table, key: &str| -> Result<toml::Table> {
+        match t.remove(key) {
+            None => Ok(toml::Table::new()),
+            Some(toml::Value::Table(s)) => Ok(s),
+            Some(_) => bail!("the built-in sweep {name}: [{key}] is not a table"),
+        }
+    };
+    let mut head = section(&mut table, "sweep")?;
+    head.insert("position_angles".into(), toml::Value::Integer(angles));
+    let duration = quick_duration(&head);
+    table.insert("sweep".into(), toml::Value::Table(head));
+    if quick {
+        let mut config = section(&mut table, "config")?;
+        let mut observation = section(&mut config, "observation")?;
+        observation.insert(
+            "duration".into(),
+            toml::Value::String(duration.into()),
+        );
+        config.insert("observation".into(), toml::Value::Table(observation));
+        table.insert("config".into(), toml::Value::Table(config));
+    }
+    Ok(toml::to_string(&table)?)
+}
+
+/// Known causes of the differences, as they stand (issue 19), by sweep and claim kind.
+fn known(name: &str, kind: &str) -> Option<&'static str> {
+    match (name, kind) {
+        ("fig4-9", "max-separation") => Some(
+            "Where the allowable separation misses the paper's range over the ODDA axis: our \
+             all-baseline coherence is not insensitive to the ODDA (at 32 cm the allowable \
+             separation is about half that at 2 cm). Uniform weighting gives the long space \
+             baselines much of the weight; the paper's larger beam (80 x 38 against our \
+             42 x 24 uas) suggests its images leaned on the ground baselines more. Open.",
+        ),
+        ("fig4-13", "odda-insensitive") => Some(
+            "Space baselines only: the loss changes by up to 16 points below 10 cm where the \
+             paper says almost insensitive; the ODDA's RTN error functions (eqs 3-15, 3-19) \
+             reach the space baselines in full, with no ground baselines to dilute them. Open.",
+        ),
+        ("fig4-16", "xi-range") => Some(
+            "xi from the saturation fit Q0 (1 - exp(-xi SNR_c)) of our coherence against SNR_c \
+             falls below the paper's 1.1-1.4; the fit depends on the few lowest-SNR points and \
+             on the position-angle average. Open.",
+        ),
+        _ => None,
+    }
+}
+
+/// The figure number a sweep reproduces, for the items' sources.
+fn figure_of(name: &str) -> String {
+    match name {
+        "fig4-9" => "figures 4-9, 4-10".into(),
+        other => format!("figure {}", other.trim_start_matches("fig")),
+    }
+}
+
+/// Run (or resume) one sweep in `dir`, report it, and turn its claims into items.
+fn one(out: &Path, name: &str, quick: bool) -> Result<Vec<Item>> {
+    let text = sweep_text(name, quick)?;
+    let grid = sweep::load_grid(&text, &format!("aris paper's {name}"))
+        .map_err(|e| anyhow!("{e}"))?;
+    let dir = out.join("sweeps").join(name);
+    if dir.join(sweep::SWEEP_FILE).exists() {
+        let kept = std::fs::read_to_string(dir.join(sweep::SWEEP_FILE))?;
+        if kept != text {
+            bail!(
+                "{} holds a sweep made with other settings (a {} run, or an older aris): use another --out",
+                dir.display(),
+                if quick { "full" } else { "--quick" }
+            );
+        }
+    } else {
+        sweep::create_folder(&dir, &grid).map_err(|e| anyhow!("{e}"))?;
+    }
+    let opts = sweep::RunOptions {
+        progress: false,
+        ..Default::default()
+    };
+    let (_, complete) = sweep::run_folder(&dir, &grid, &opts)?;
+    if !complete {
+        bail!("{}: the sweep did not complete", dir.display());
+    }
+    report::write(&dir)?;
+    let r = sweep::read_results(&dir)?;
+    let figures: Vec<String> = grid
+        .spec
+        .plot
+        .iter()
+        .map(|p| format!("sweeps/{name}/{}.png", p.file))
+        .collect();
+    let fidelity = format!(
+        "{} position angles, {} simulations{}",
+        r.position_angles_deg.len(),
+        r.n_simulations,
+        if quick {
+            let duration = grid
+                .spec
+                .config
+                .get("observation")
+                .and_then(|o| o.get("duration"))
+                .and_then(toml::Value::as_str)
+                .unwrap_or("short");
+            format!(", {duration} observations (--quick: not the paper's 15 h)")
+        } else {
+            String::new()
+        }
+    );
+    let mut items = Vec::new();
+    for (k, c) in grid.spec.claim.iter().enumerate() {
+        let v = report::check(&r, c)?;
+        let verdict = match v.verdict {
+            "agrees" => Verdict::Agrees,
+            "differs" => Verdict::Differs,
+            _ => Verdict::NoData,
+        };
+        let range = match (c.low, c.high) {
+            (Some(l), Some(h)) => format!("the paper's range {l}-{h}"),
+            (Some(l), None) => format!("at least {l}"),
+            (None, Some(h)) => format!("at most {h}"),
+            (None, None) => "as the claim's kind checks it".into(),
+        };
+        let explanation = (verdict != Verdict::Agrees).then(|| {
+            let cause = known(name, &c.kind).unwrap_or("Not explained yet.");
+            if quick {
+                format!("{cause} At --quick fidelity ({fidelity}) this verdict is indicative only.")
+            } else {
+                cause.to_string()
+            }
+        });
+        items.push(Item {
+            id: format!("{name}/claim-{k}"),
+            source: figure_of(name),
+            what: format!("{} ({}; {fidelity})", c.kind, v.scope),
+            paper: format!("\"{}\"", v.paper),
+            ours: v.ours,
+            tolerance: format!("{range} ({} claim)", c.kind),
+            verdict,
+            explanation,
+            figures: figures.clone(),
+        });
+    }
+    Ok(items)
+}
+
+/// Every sweep's items, advancing `bar` by one per sweep.
+pub fn items(out: &Path, quick: bool, bar: &ProgressBar) -> Result<Vec<Item>> {
+    let mut items = Vec::new();
+    for name in SWEEPS {
+        bar.set_message(format!("sweep {name}"));
+        items.extend(one(out, name, quick).with_context(|| format!("sweep {name}"))?);
+        bar.inc(1);
+    }
+    Ok(items)
+}
