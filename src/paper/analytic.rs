@@ -68,9 +68,11 @@ fn table_3_1() -> Result<Vec<Item>> {
                 ),
                 tolerance: "0.5 deg (the table's rounding) for either equation".into(),
                 verdict: Verdict::of(ok),
-                explanation: (!ok)
-                    .then(|| table_explanation(t.key).map(str::to_string))
-                    .flatten(),
+                explanation: (!ok).then(|| {
+                    table_explanation(t.key)
+                        .unwrap_or("Not explained yet.")
+                        .to_string()
+                }),
                 figures: Vec::new(),
             });
         }
@@ -105,7 +107,7 @@ fn snrs() -> Result<Vec<Item>> {
                         two values are not both roundings of one formula)"
                 .into(),
             verdict: Verdict::of(ok),
-            explanation: None,
+            explanation: (!ok).then(|| "Not explained yet.".to_string()),
             figures: Vec::new(),
         });
     }
@@ -143,7 +145,7 @@ fn sefds() -> Result<Vec<Item>> {
             ours: format!("{gm:.1} Jy; S^t {t:.2} mJy, S^c {c:.2} mJy"),
             tolerance: "0.5 Jy and 0.5 mJy (the table's rounding)".into(),
             verdict: Verdict::of(ok),
-            explanation: None,
+            explanation: (!ok).then(|| "Not explained yet.".to_string()),
             figures: Vec::new(),
         });
     }

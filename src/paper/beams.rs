@@ -1,22 +1,28 @@
 //! Section 4.2.1's synthesized beam: the default observation (15 h, VSOP-2 + VLBA) imaged
-//! with uniform weighting at 43 GHz, and its size at 8.4 and 22 GHz relative to it.
+//! with uniform weighting at 43 GHz, its size at 8.4 and 22 GHz relative to it, and, as
+//! evidence about the difference, the 43-GHz beam with robust weighting at R = 0 in AIPS's
+//! and in CASA's convention.
 
 use anyhow::{Result, anyhow};
-use imager::Beam;
+use imager::{Beam, Weighting};
 
 use super::{Item, Verdict, within};
 use crate::config::Sources;
 
 const UAS: f64 = std::f64::consts::PI / 180.0 / 3600.0 / 1e6;
 
-/// The restoring beam of the standard observation under `presets`.
-fn beam(presets: &[&str]) -> Result<Beam> {
+/// The restoring beam of the standard observation under `presets`, imaged with
+/// `weighting` (None: the configuration's, uniform).
+fn beam(presets: &[&str], weighting: Option<Weighting>) -> Result<Beam> {
     let presets: Vec<String> = presets.iter().map(|p| p.to_string()).collect();
-    let (s, text) = crate::config::load(&Sources {
+    let (mut s, text) = crate::config::load(&Sources {
         presets: &presets,
         file: None,
     })
     .map_err(|e| anyhow!("{e}"))?;
+    if let Some(w) = weighting {
+        s.imaging.weighting = w;
+    }
     let planned = pipeline::plan(&s, &text, &crate::interrupt::stop)?;
     let r = pipeline::simulate_here(&s, planned.header, &planned.stations, true)?;
     Ok(r.image.restoring_beam)
@@ -38,11 +44,21 @@ fn show(b: &Beam) -> String {
 
 /// The three beam items: the 43-GHz beam, and the 8.4/43 and 22/43 size ratios.
 pub fn items() -> Result<Vec<Item>> {
-    let (b43, (b22, b8)) = rayon::join(
-        || beam(&[]),
-        || rayon::join(|| beam(&["22ghz"]), || beam(&["8ghz"])),
+    let ((b43, b22), (b8, (aips, briggs))) = rayon::join(
+        || rayon::join(|| beam(&[], None), || beam(&["22ghz"], None)),
+        || {
+            rayon::join(
+                || beam(&["8ghz"], None),
+                || {
+                    rayon::join(
+                        || beam(&[], Some(Weighting::AipsRobust { robust: 0.0 })),
+                        || beam(&[], Some(Weighting::Briggs { robust: 0.0 })),
+                    )
+                },
+            )
+        },
     );
-    let (b43, b22, b8) = (b43?, b22?, b8?);
+    let (b43, b22, b8, aips, briggs) = (b43?, b22?, b8?, aips?, briggs?);
     let quote = "\"A typical beam size at 43 GHz with uniform weighting was 80 and 38 uas for \
                  the major and minor axes, respectively, with a position angle of 86 deg. At \
                  8.4 and 22 GHz the beam size increased by factors of 5.1 and 2.0\"";
@@ -83,7 +99,29 @@ pub fn items() -> Result<Vec<Item>> {
             ),
             tolerance: "0.1 (one unit of the quoted digit)".into(),
             verdict: Verdict::of(ok),
-            explanation: None,
+            explanation: (!ok).then(|| "Not explained yet.".to_string()),
+            figures: Vec::new(),
+        });
+    }
+    for (id, name, b) in [
+        ("aips", "AIPS IMAGR ROBUST = 0 (IMAGR's default)", &aips),
+        ("briggs", "CASA Briggs, robust = 0", &briggs),
+    ] {
+        let ok = within(b.major_rad / UAS, 80.0, 4.0) && within(b.minor_rad / UAS, 38.0, 2.0);
+        items.push(Item {
+            id: format!("beam/43-robust-{id}"),
+            source: "section 4.2.1".into(),
+            what: format!("the 43-GHz beam with {name} weighting instead of uniform"),
+            paper: format!("{quote}: 80 x 38 uas at PA 86 deg"),
+            ours: show(b),
+            tolerance: "5 % on each axis".into(),
+            verdict: Verdict::of(ok),
+            explanation: (!ok).then(|| {
+                "Evidence, not a fix: robust weighting does not turn our uniform beam into the \
+                 paper's (issue 19, item 1); it leans on the ground baselines and the beam \
+                 grows far past 80 x 38 uas."
+                    .to_string()
+            }),
             figures: Vec::new(),
         });
     }

@@ -40,7 +40,11 @@ pub enum Verdict {
 impl Verdict {
     /// Agrees when `ok`, differs otherwise.
     pub fn of(ok: bool) -> Verdict {
-        if ok { Verdict::Agrees } else { Verdict::Differs }
+        if ok {
+            Verdict::Agrees
+        } else {
+            Verdict::Differs
+        }
     }
 
     /// The word used in the reports.
@@ -135,7 +139,7 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
                 got
             }
             "beams" => {
-                bar.set_message("the synthesized beams at 8.4, 22, 43 GHz (three 15-h runs)");
+                bar.set_message("the synthesized beams at 8.4, 22, 43 GHz (five 15-h runs)");
                 let got = beams::items()?;
                 bar.inc(1);
                 got

@@ -73,7 +73,9 @@ fn figure(
         } else {
             Verdict::of(ok)
         },
-        explanation: None,
+        explanation: (!ok).then(|| {
+            "Not explained yet: the slope of one series scatters; see the figure.".to_string()
+        }),
         figures: vec![format!("{id}/screen.png")],
     })
 }

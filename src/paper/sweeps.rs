@@ -57,10 +57,7 @@ fn sweep_text(name: &str, quick: bool) -> Result<String> {
     if quick {
         let mut config = section(&mut table, "config")?;
         let mut observation = section(&mut config, "observation")?;
-        observation.insert(
-            "duration".into(),
-            toml::Value::String(duration.into()),
-        );
+        observation.insert("duration".into(), toml::Value::String(duration.into()));
         config.insert("observation".into(), toml::Value::Table(observation));
         table.insert("config".into(), toml::Value::Table(config));
     }
@@ -102,8 +99,8 @@ fn figure_of(name: &str) -> String {
 /// Run (or resume) one sweep in `dir`, report it, and turn its claims into items.
 fn one(out: &Path, name: &str, quick: bool) -> Result<Vec<Item>> {
     let text = sweep_text(name, quick)?;
-    let grid = sweep::load_grid(&text, &format!("aris paper's {name}"))
-        .map_err(|e| anyhow!("{e}"))?;
+    let grid =
+        sweep::load_grid(&text, &format!("aris paper's {name}")).map_err(|e| anyhow!("{e}"))?;
     let dir = out.join("sweeps").join(name);
     if dir.join(sweep::SWEEP_FILE).exists() {
         let kept = std::fs::read_to_string(dir.join(sweep::SWEEP_FILE))?;
