@@ -203,7 +203,7 @@ impl ImagerConfig {
             return Err(ImagerError::BadThreshold { threshold_jy: t });
         }
         if let Weighting::Briggs { robust } | Weighting::AipsRobust { robust } = self.weighting
-            && !(robust.abs() <= MAX_ROBUST)
+            && (robust.is_nan() || robust.abs() > MAX_ROBUST)
         {
             return Err(ImagerError::BadRobust {
                 robust,

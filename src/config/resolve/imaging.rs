@@ -113,7 +113,7 @@ fn weighting(r: &mut Resolver, value: &toml::Value) -> Weighting {
             0.0
         }
     };
-    if !(robust.abs() <= imager::MAX_ROBUST) {
+    if robust.is_nan() || robust.abs() > imager::MAX_ROBUST {
         r.fail(
             &format!("{KEY}.robust"),
             format!("{robust}: must be from -{0} to {0}", imager::MAX_ROBUST),
