@@ -30,16 +30,17 @@ pub fn items() -> Result<Vec<Item>> {
 fn table_explanation(key: &str) -> Option<&'static str> {
     match key {
         "strp" => Some(
-            "The table is 2.0 % above eq 3-11 at every band (40 / 39.12 at 22 GHz, 78 / 76.47 at \
-             43 GHz; eq 3-12 gives 38.9 / 76.0): with the stated 3-cm zenith error, 45-deg \
-             elevation and 2-deg separation neither equation reaches the printed value; the \
-             paper's inputs to this row are not all stated. Pinned in budget/tests/budget.rs.",
+            "The table is 2.0 % above eq 3-11 at 22 and 43 GHz (40 / 39.12, 78 / 76.47; eq 3-12 \
+             gives 38.9 / 76.0) and rounds to it at 8.4 GHz: with the stated 3-cm zenith error, \
+             45-deg elevation and 2-deg separation neither equation reaches the printed values. \
+             Cause not known. Pinned in budget/tests/budget.rs.",
         ),
         "sion" => Some(
             "The table is 1.7-1.8 x eq 3-13 at every band (25 / 14.1, 9 / 5.4, 5 / 2.8 deg) while \
-             eq 3-14, the paper's own approximation, agrees with eq 3-13 to 0.6 %: the table was \
-             not computed from the printed equations with the stated 6 TECU and 450-km peak \
-             height (a VTEC error near 10.6 TECU would give it). Pinned in budget/tests/budget.rs.",
+             eq 3-14, the paper's own approximation, agrees with eq 3-13 to 0.6 %: the printed \
+             equations with the stated 6 TECU and 450-km peak height do not give the table, \
+             and the ratio is not the same at every band, so no single VTEC error gives all \
+             three. Cause not known. Pinned in budget/tests/budget.rs.",
         ),
         _ => None,
     }

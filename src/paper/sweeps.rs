@@ -76,13 +76,14 @@ fn known(name: &str, kind: &str) -> Option<&'static str> {
         ),
         ("fig4-13", "odda-insensitive") => Some(
             "Space baselines only: the loss changes by up to 16 points below 10 cm where the \
-             paper says almost insensitive; the ODDA's RTN error functions (eqs 3-15, 3-19) \
-             reach the space baselines in full, with no ground baselines to dilute them. Open.",
+             paper says almost insensitive. A possible cause, not checked: the orbit error \
+             (eq 3-15) reaches every space baseline in full, with no ground baselines to \
+             dilute it. Open.",
         ),
         ("fig4-16", "xi-range") => Some(
             "xi from the saturation fit Q0 (1 - exp(-xi SNR_c)) of our coherence against SNR_c \
-             falls below the paper's 1.1-1.4; the fit depends on the few lowest-SNR points and \
-             on the position-angle average. Open.",
+             falls outside the paper's 1.1-1.4 (0.75-1.16 at 2 angles before this report). Not \
+             explained yet. Open.",
         ),
         _ => None,
     }
