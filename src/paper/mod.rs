@@ -113,7 +113,7 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
     }
     std::fs::create_dir_all(opts.out.join("items"))
         .with_context(|| format!("creating {}", opts.out.display()))?;
-    let bar = progress_bar(opts.progress, sweeps::steps(opts.quick) + 3);
+    let bar = progress_bar(opts.progress, sweeps::steps() + 3);
     let mut items = Vec::new();
     let mut timing = Vec::new();
     for group in GROUPS {
@@ -123,7 +123,7 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
             && let Ok(done) = serde_json::from_str::<Vec<Item>>(&text)
         {
             bar.inc(if group == "sweeps" {
-                sweeps::steps(opts.quick)
+                sweeps::steps()
             } else {
                 1
             });

@@ -33,7 +33,7 @@ fn quick_duration(head: &toml::Table) -> &'static str {
 }
 
 /// Steps of the progress bar the sweeps take: one per sweep.
-pub fn steps(_quick: bool) -> u64 {
+pub fn steps() -> u64 {
     SWEEPS.len() as u64
 }
 
