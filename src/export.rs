@@ -71,9 +71,20 @@ impl ExportKinds {
     }
 }
 
-/// Nominal dish diameters, m (VLBA 25 m; VSOP-2 9 m as planned).
+/// Nominal dish diameters, m: a ground antenna the catalogue gives no diameter for (the
+/// user's own) 25 m, as the VLBA's; VSOP-2 9 m as planned.
 const GROUND_DIAMETER_M: f64 = 25.0;
 const SPACE_DIAMETER_M: f64 = 9.0;
+
+/// The TELESCOP of the exchange files: "VLBA" for an array of VLBA antennas (and orbiting
+/// ones), else "VLBI".
+fn telescope(s: &Settings) -> &'static str {
+    let vlba = stations::catalogue::network("VLBA").ok().flatten();
+    let all_vlba = vlba.is_some_and(|n| {
+        s.ground_stations.iter().all(|c| n.stations.contains(c)) && s.ground_overrides.iter().all(|o| o.position.is_none())
+    });
+    if all_vlba { "VLBA" } else { "VLBI" }
+}
 
 /// The array, frequencies and start of the run for the exchange files.
 pub fn setup(s: &Settings, r: &RunResult) -> Result<Setup> {
@@ -83,18 +94,29 @@ pub fn setup(s: &Settings, r: &RunResult) -> Result<Setup> {
         .map_err(|e| anyhow!("observation start \"{}\": {e}", s.start_utc))?;
     let mjd = start.to_mjd_utc_days();
     let mut space = s.space.iter();
+    let mut ground = s.ground_specs().into_iter();
     let mut antennas = Vec::new();
     for st in &r.header.stations {
         antennas.push(match st.kind {
             StationKind::Ground => {
-                let p = stations::vlba::vlba_antenna(&st.code)
+                let spec = ground
+                    .next()
+                    .ok_or_else(|| anyhow!("no ground antenna configured for {}", st.code))?;
+                let p = spec
+                    .site_at(mjd)
                     .with_context(|| format!("position of {}", st.code))?
-                    .position_itrf_m(mjd);
+                    .itrf_m;
+                let diameter_m = stations::catalogue::station(&st.code)
+                    .ok()
+                    .flatten()
+                    .filter(|_| spec.position.is_none())
+                    .and_then(|c| c.diameter_m)
+                    .unwrap_or(GROUND_DIAMETER_M);
                 Antenna {
                     name: st.code.clone(),
                     position_itrf_m: [p[0], p[1], p[2]],
                     orbit: None,
-                    diameter_m: GROUND_DIAMETER_M,
+                    diameter_m,
                 }
             }
             StationKind::Space => {
@@ -128,7 +150,7 @@ pub fn setup(s: &Settings, r: &RunResult) -> Result<Setup> {
         });
     }
     Ok(Setup {
-        telescope: "VLBA".into(),
+        telescope: telescope(s).into(),
         observer: "ARIS".into(),
         start,
         channel_frequencies_hz: r.header.channel_frequencies_hz.clone(),
@@ -255,7 +277,7 @@ pub fn write(dir: &Path, s: &Settings, r: &RunResult, kinds: ExportKinds) -> Res
                     beam,
                     unit,
                     object: "TARGET",
-                    telescope: "VLBA",
+                    telescope: telescope(s),
                     date_obs: date,
                     what,
                 },

@@ -42,7 +42,7 @@ pub use results::{
     RunResult, SeriesPoint, StationUsage, UvPoint,
 };
 pub use settings::{
-    BigradientSettings, CalibratorBand, ImagingSettings, Settings, SourceSettings,
+    BigradientSettings, CalibratorBand, GroundOverride, ImagingSettings, Settings, SourceSettings,
     TroposphereSettings,
 };
 pub use stages::{

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use correlator::{CorrelatorConfig, SourceField};
 use recordings::{RunHeader, SourceInfo, SourceRole};
-use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, Station};
+use stations::array::{ArrayConfig, ArrayPlan, Station};
 
 use crate::settings::Settings;
 
@@ -31,20 +31,7 @@ pub fn array_config(s: &Settings) -> ArrayConfig {
             .iter()
             .map(|src| (src.ra_rad, src.dec_rad))
             .collect(),
-        ground: s
-            .ground_stations
-            .iter()
-            .map(|code| GroundSpec {
-                code: code.clone(),
-                sefd_zenith_jy: s.ground_sefd_zenith_jy,
-                zenith_opacity: s.zenith_opacity,
-                calibrator_band: (
-                    s.calibrator_ground_sefd_zenith_jy(),
-                    s.calibrator_zenith_opacity(),
-                ),
-                elevation_limit_rad: s.elevation_limit_rad,
-            })
-            .collect(),
+        ground: s.ground_specs(),
         space: s.space.clone(),
         troposphere: s.troposphere.enabled.then_some(s.troposphere.screen),
         static_zenith_error_m: s.troposphere.static_zenith_error_m,

@@ -103,6 +103,9 @@ pub struct Settings {
     pub ground_sefd_zenith_jy: f64,
     /// Zenith opacity at the observing frequency.
     pub zenith_opacity: f64,
+    /// What ground antennas have of their own over the four values above (none for the
+    /// paper's array, where every antenna shares them); at most one per code.
+    pub ground_overrides: Vec<GroundOverride>,
     /// Orbiting antennas, as the station stage describes them.
     pub space: Vec<stations::array::SpaceSpec>,
     /// Troposphere.
@@ -117,6 +120,33 @@ pub struct Settings {
     pub imaging: ImagingSettings,
     /// Bigradient phase referencing (section 5.1), or `None` for ordinary phase referencing.
     pub bigradient: Option<BigradientSettings>,
+}
+
+/// What one ground antenna has of its own over the array-wide `[ground]` values: its
+/// catalogue SEFD in the observing band and an elevation limit above the array's (the
+/// built-in catalogue, `stations::catalogue`), or what `[[ground.antenna]]` gives. `None`
+/// keeps the array's value.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GroundOverride {
+    /// Antenna code (one of `Settings::ground_stations`).
+    pub code: String,
+    /// Site name, for the exports.
+    pub name: Option<String>,
+    /// Its ITRF position; `None`: the catalogue's.
+    pub position: Option<stations::catalogue::SitePosition>,
+    /// Zenith SEFD at the target's frequency, Jy.
+    pub sefd_zenith_jy: Option<f64>,
+    /// Zenith opacity at the target's frequency.
+    pub zenith_opacity: Option<f64>,
+    /// Zenith SEFD at the calibrator's frequency (multi-frequency phase referencing), Jy.
+    pub calibrator_sefd_zenith_jy: Option<f64>,
+    /// Zenith opacity at the calibrator's frequency.
+    pub calibrator_zenith_opacity: Option<f64>,
+    /// Elevation limit, rad.
+    pub elevation_limit_rad: Option<f64>,
+    /// Its own tropospheric structure coefficient `C_w` (the array's is
+    /// `troposphere.screen.c_w`).
+    pub c_w: Option<f64>,
 }
 
 /// Bigradient phase referencing (section 5.1; Doi et al. 2006): a faint secondary calibrator
@@ -187,6 +217,55 @@ impl Settings {
         self.calibrator_band
             .zenith_opacity
             .unwrap_or(self.zenith_opacity)
+    }
+
+    /// The override of ground antenna `code`, if it has one.
+    pub fn ground_override(&self, code: &str) -> Option<&GroundOverride> {
+        self.ground_overrides.iter().find(|o| o.code == code)
+    }
+
+    /// Zenith SEFD of ground antenna `code` at the target's frequency, Jy.
+    pub fn ground_sefd_of(&self, code: &str) -> f64 {
+        self.ground_override(code)
+            .and_then(|o| o.sefd_zenith_jy)
+            .unwrap_or(self.ground_sefd_zenith_jy)
+    }
+
+    /// The ground antennas as the station stage describes them, in stream order: the
+    /// array-wide values with each antenna's own over them.
+    pub fn ground_specs(&self) -> Vec<stations::array::GroundSpec> {
+        self.ground_stations
+            .iter()
+            .map(|code| {
+                let o = self.ground_override(code);
+                let get = |f: fn(&GroundOverride) -> Option<f64>, default: f64| {
+                    o.and_then(f).unwrap_or(default)
+                };
+                let zenith_opacity = get(|o| o.zenith_opacity, self.zenith_opacity);
+                let calibrator_opacity = match self.calibrator_band.zenith_opacity {
+                    Some(cal) => get(|o| o.calibrator_zenith_opacity, cal),
+                    None => get(|o| o.calibrator_zenith_opacity, zenith_opacity),
+                };
+                let sefd = get(|o| o.sefd_zenith_jy, self.ground_sefd_zenith_jy);
+                let calibrator_sefd = match self.calibrator_band.ground_sefd_zenith_jy {
+                    Some(cal) => get(|o| o.calibrator_sefd_zenith_jy, cal),
+                    None => get(|o| o.calibrator_sefd_zenith_jy, sefd),
+                };
+                let troposphere_scale = match o.and_then(|o| o.c_w) {
+                    Some(c_w) => c_w / self.troposphere.screen.c_w,
+                    None => 1.0,
+                };
+                stations::array::GroundSpec {
+                    code: code.clone(),
+                    sefd_zenith_jy: sefd,
+                    zenith_opacity,
+                    calibrator_band: (calibrator_sefd, calibrator_opacity),
+                    elevation_limit_rad: get(|o| o.elevation_limit_rad, self.elevation_limit_rad),
+                    position: o.and_then(|o| o.position.clone()),
+                    troposphere_scale,
+                }
+            })
+            .collect()
     }
 
     /// The sources in [`recordings::SourceRole::index`] order: target, calibrator and, in

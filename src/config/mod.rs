@@ -467,12 +467,7 @@ fn resolve_table_after(
     let Some(raw) = raw else {
         return Err(ConfigErrors(errors));
     };
-    let catalogue = stations::vlba::vlba_antennas().map_err(|e| ConfigError::Invalid {
-        key: "ground.stations".into(),
-        message: e.to_string(),
-    })?;
-    let known: Vec<&str> = catalogue.iter().map(|a| a.code.as_str()).collect();
-    let settings = resolve::resolve(&raw, &known);
+    let settings = resolve::resolve(&raw);
     match settings {
         Ok(settings) if errors.is_empty() => {
             let text = toml::to_string(&table).map_err(|e| ConfigError::Type {

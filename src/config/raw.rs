@@ -139,6 +139,64 @@ pub struct RawGround {
     pub calibrator_sefd_zenith: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibrator_zenith_opacity: Option<f64>,
+    /// Named networks of the built-in catalogue, in place of `stations` (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<OneOrMany>,
+    /// Antennas of the user's own, or catalogue antennas with values of their own.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub antenna: Vec<RawAntenna>,
+}
+
+/// One name or a list of names.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl OneOrMany {
+    /// The names, in order.
+    pub fn names(&self) -> Vec<String> {
+        match self {
+            OneOrMany::One(s) => vec![s.clone()],
+            OneOrMany::Many(v) => v.clone(),
+        }
+    }
+}
+
+/// One `[[ground.antenna]]`: every key but `code` optional.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAntenna {
+    pub code: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// ITRF X, Y, Z with units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec<String>>,
+    /// WGS84 geodetic latitude, east longitude and ellipsoidal height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latitude: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub longitude: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sefd_zenith: Option<String>,
+    /// Zenith SEFD per band: sky frequency = SEFD.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sefd_bands: Option<std::collections::BTreeMap<String, String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_sefd_zenith: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zenith_opacity: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrator_zenith_opacity: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elevation_limit: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_w: Option<f64>,
 }
 
 /// One `[[space]]` antenna.

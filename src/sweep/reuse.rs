@@ -73,8 +73,9 @@ pub struct ArrayKey {
     start_utc: String,
     duration_s: u32,
     schedule: SwitchingSchedule,
-    /// Per ground antenna: its code and elevation limit.
-    ground: Vec<(String, f64)>,
+    /// Per ground antenna: its code, elevation limit, own position (as text: the catalogue's
+    /// when empty) and troposphere factor.
+    ground: Vec<(String, f64, String, f64)>,
     space: Vec<SpaceKey>,
     /// The screen with `C_w` put to 1.
     troposphere: Option<TroposphereParams>,
@@ -129,15 +130,18 @@ impl ArrayKey {
 }
 
 /// A ground antenna's part of the key: all but its radiometry.
-fn ground_key(g: &GroundSpec) -> (String, f64) {
+fn ground_key(g: &GroundSpec) -> (String, f64, String, f64) {
     let GroundSpec {
         code,
         elevation_limit_rad,
+        position,
+        troposphere_scale,
         sefd_zenith_jy: _,
         zenith_opacity: _,
         calibrator_band: _,
     } = g;
-    (code.clone(), *elevation_limit_rad)
+    let position = position.as_ref().map_or(String::new(), |p| format!("{p:?}"));
+    (code.clone(), *elevation_limit_rad, position, *troposphere_scale)
 }
 
 /// An orbiting antenna's part of the key: all but its radiometry and ODDA.

@@ -55,7 +55,8 @@ use crate::troposphere::{
     PiercePlan, SPEED_OF_LIGHT_M_S, TroposphereError, TroposphereParams, TroposphereScreen,
     TroposphereSpectrum,
 };
-use crate::vlba::{GroundStation, StationError, vlba_antenna};
+use crate::catalogue::{self, SitePosition};
+use crate::vlba::{GroundStation, StationError};
 
 /// Step of the shared Earth-orientation grid, s (interpolation error < 1e-5 m, frames.rs).
 const FRAME_STEP_S: f64 = 300.0;
@@ -131,6 +132,42 @@ pub struct GroundSpec {
     pub calibrator_band: (f64, f64),
     /// Elevation limit, rad.
     pub elevation_limit_rad: f64,
+    /// Its ITRF position over time; `None`: that of the built-in catalogue's antenna `code`
+    /// ([`crate::catalogue`]).
+    pub position: Option<SitePosition>,
+    /// Factor on the dynamic troposphere's delays: the antenna's own `C_w` over the array's
+    /// (the screen's delay is proportional to `C_n = C_w 1e-7 m^-1/3`, eqs 3-2 to 3-5); 1 for
+    /// the array's weather.
+    pub troposphere_scale: f64,
+}
+
+impl GroundSpec {
+    /// The antenna at its position at UTC MJD `mjd`.
+    ///
+    /// # Errors
+    /// [`StationError::UnknownCode`] for a code the catalogue lacks (without a position of its
+    /// own), or a position SOFA cannot convert.
+    pub fn site_at(&self, mjd: f64) -> Result<GroundStation, StationError> {
+        match &self.position {
+            Some(p) => p.at_mjd(&self.code, &self.code, mjd),
+            None => {
+                let entry = catalogue::station(&self.code)?.ok_or_else(|| {
+                    StationError::UnknownCode {
+                        code: self.code.clone(),
+                        valid: catalogue::catalogue()
+                            .map(|all| {
+                                all.iter()
+                                    .map(|s| s.code.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            })
+                            .unwrap_or_default(),
+                    }
+                })?;
+                entry.position.at_mjd(&entry.code, &entry.name, mjd)
+            }
+        }
+    }
 }
 
 /// An orbiting antenna of the array.
@@ -570,7 +607,7 @@ impl ArrayPlan {
         directions: &Directions,
     ) -> Result<Station, ArrayError> {
         let mjd = self.epoch.utc(0.0)?.mjd();
-        let site = vlba_antenna(&spec.code)?.at_mjd(mjd)?;
+        let site = spec.site_at(mjd)?;
         let (tracks, plan) = self.ground_tracks(index, spec, &site, directions)?;
         let screens = self.ground_screens(index, spec, &site, &plan)?;
         let n_sources = directions.units.len();
@@ -587,7 +624,7 @@ impl ArrayPlan {
             atmosphere: atmosphere.lines.into(),
             troposphere: screens.troposphere.is_some(),
             ionosphere: screens.ionosphere.is_some(),
-            troposphere_scale: 1.0,
+            troposphere_scale: spec.troposphere_scale,
             static_zenith_path_m: screens.static_zenith_path_m,
         };
         Ok(self.planned_station(index, &spec.code, n_sources, tracks, kind))

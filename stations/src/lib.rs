@@ -5,6 +5,7 @@
 //! [`recordings::StationSample`]s per station.
 
 pub mod array;
+pub mod catalogue;
 pub mod eclipse;
 pub mod eop;
 pub mod frames;

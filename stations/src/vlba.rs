@@ -27,8 +27,8 @@ const VLBA_CSV: &str = include_str!("../data/vlba_stations_derived.csv");
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum StationError {
-    /// No VLBA antenna has this code.
-    #[error("unknown VLBA station code {code:?}; valid codes are {valid}")]
+    /// No antenna of the catalogue has this code.
+    #[error("unknown station code {code:?}; valid codes are {valid}")]
     UnknownCode {
         /// The code asked for.
         code: String,
@@ -44,6 +44,15 @@ pub enum StationError {
         column: &'static str,
         /// The offending field.
         text: String,
+    },
+    /// The embedded station catalogue (`ground_catalogue.csv` and the files it reads) could
+    /// not be read.
+    #[error("ground_catalogue.csv line {line}: {cause}")]
+    Catalogue {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        cause: String,
     },
     /// SOFA `gc2gd` rejected the geocentric position.
     #[error("cannot convert ITRF position {xyz_m:?} m to geodetic (SOFA status {status})")]

@@ -109,9 +109,8 @@ impl Resolver {
     }
 }
 
-/// Resolve and validate; `known_ground` lists the ground-station codes the catalogue has.
-/// Every problem is reported, each by its key.
-pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<ConfigError>> {
+/// Resolve and validate. Every problem is reported, each by its key.
+pub fn resolve(raw: &RawConfig) -> Result<Settings, Vec<ConfigError>> {
     let mut r = Resolver { errors: Vec::new() };
     let observation = observation::resolve(&mut r, &raw.observation);
     let sources = sources::resolve(&mut r, &raw.sources);
@@ -124,7 +123,11 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         observation.duration_s,
         bigradient.as_ref(),
     );
-    let ground = ground::resolve(&mut r, &raw.ground, known_ground, multi_frequency);
+    let bands = ground::Bands {
+        target_hz: frequency.sky_frequency_hz,
+        calibrator_hz: frequency.calibrator_sky_frequency_hz.filter(|_| multi_frequency),
+    };
+    let ground = ground::resolve(&mut r, &raw.ground, &bands);
     let space = space::resolve(&mut r, &raw.space, &ground.stations, multi_frequency);
     if ground.stations.len() + space.len() < 2 {
         r.fail(
@@ -165,6 +168,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         elevation_limit_rad: ground.elevation_limit_rad,
         ground_sefd_zenith_jy: ground.sefd_zenith_jy,
         zenith_opacity: ground.zenith_opacity,
+        ground_overrides: ground.overrides,
         space,
         troposphere,
         ionosphere,

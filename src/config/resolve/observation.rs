@@ -13,8 +13,8 @@ pub(super) struct Observation {
     pub seed: u64,
 }
 
-/// Resolve `[observation]`: a readable start, a whole number of seconds, and both ends of
-/// the observation within the Earth-orientation table the stations use.
+/// Resolve `[observation]`: a readable start within the Earth-orientation series the
+/// stations use, and a whole number of seconds.
 pub(super) fn resolve(r: &mut Resolver, o: &RawObservation) -> Observation {
     let epoch = match stations::time::ObservingEpoch::parse_utc(&o.start) {
         Ok(e) => Some(e),
@@ -24,10 +24,8 @@ pub(super) fn resolve(r: &mut Resolver, o: &RawObservation) -> Observation {
         }
     };
     let duration_s = r.whole_seconds("observation.duration", &o.duration);
-    if let Some(epoch) = epoch
-        && !r.failed(&["observation.duration"])
-    {
-        eop_coverage(r, &epoch, duration_s);
+    if let Some(epoch) = epoch {
+        eop_coverage(r, &epoch);
     }
     Observation {
         start_utc: o.start.clone(),
@@ -36,14 +34,10 @@ pub(super) fn resolve(r: &mut Resolver, o: &RawObservation) -> Observation {
     }
 }
 
-/// Margin past the end of the observation that the Earth orientation is also needed for,
-/// s (the stations sample their frames on a grid that may reach a step beyond the end).
-const EOP_MARGIN_S: f64 = 3600.0;
-
-/// The observation must lie within the Earth-orientation table the stations use (IERS EOP
-/// C04, `stations::eop::EopTable::embedded`): its start by `observation.start`, its end by
-/// `observation.duration`.
-fn eop_coverage(r: &mut Resolver, epoch: &stations::time::ObservingEpoch, duration_s: u32) {
+/// The observation must start within the Earth-orientation series the stations use
+/// (`stations::eop::EopTable::embedded`: IERS C04 from 1990, then Bulletin A and its
+/// predictions; past them the last prediction is held, so any later date is accepted).
+fn eop_coverage(r: &mut Resolver, epoch: &stations::time::ObservingEpoch) {
     let table = match stations::eop::EopTable::embedded() {
         Ok(t) => t,
         Err(e) => {
@@ -51,32 +45,17 @@ fn eop_coverage(r: &mut Resolver, epoch: &stations::time::ObservingEpoch, durati
             return;
         }
     };
-    let (first, last) = table.mjd_range();
-    let mjd = |t_s: f64| epoch.utc(t_s).map(|jd| jd.mjd());
-    let table_text = format!(
-        "the Earth-orientation table (IERS EOP C04), which covers MJD {first} to {last} ({} to {})",
-        date_of_mjd(first),
-        date_of_mjd(last)
-    );
-    match mjd(0.0) {
-        Ok(start) if start < first || start > last => r.fail(
+    let (first, _) = table.mjd_range();
+    match epoch.utc(0.0).map(|jd| jd.mjd()) {
+        Ok(start) if start < first => r.fail(
             "observation.start",
             format!(
-                "the observation starts at MJD {start:.1} ({}), outside {table_text}",
-                date_of_mjd(start)
+                "the observation starts at MJD {start:.1} ({}), before the Earth-orientation series (IERS EOP C04), which begins at MJD {first} ({})",
+                date_of_mjd(start),
+                date_of_mjd(first)
             ),
         ),
-        Ok(_) => match mjd(f64::from(duration_s) + EOP_MARGIN_S) {
-            Ok(end) if end > last => r.fail(
-                "observation.duration",
-                format!(
-                    "the observation would end at MJD {:.1}, beyond {table_text}",
-                    end - EOP_MARGIN_S / 86400.0
-                ),
-            ),
-            Ok(_) => {}
-            Err(e) => r.fail("observation.duration", e.to_string()),
-        },
+        Ok(_) => {}
         Err(e) => r.fail("observation.start", e.to_string()),
     }
 }
