@@ -286,6 +286,12 @@ fn observation_text(out: &mut String, s: &Settings, r: &RunResult, sum: &Summary
         s.schedule.cycle_s,
         s.seed
     );
+    if let Some(series) = &r.header.eop_series {
+        let _ = writeln!(
+            out,
+            "  Earth orientation: {series} (the simulated EOP errors perturb these values); no leap second after 2017-01-01 is assumed"
+        );
+    }
     if s.multi_frequency() {
         let _ = writeln!(
             out,

@@ -161,7 +161,29 @@ pub fn run_header(
         channel_frequencies_hz: s.channel_frequencies_hz(),
         channel_width_hz: s.channel_width_hz(),
         static_draws: draws,
+        eop_series: eop_series(s),
     }
+}
+
+/// The Earth-orientation series the observation's dates fall in, joined by ", then ";
+/// `None` for the IERS C04 alone (the run header then says nothing, as before the series
+/// was continued).
+pub fn eop_series(s: &Settings) -> Option<String> {
+    use stations::eop::{EopSource, EopTable};
+    let epoch = stations::time::ObservingEpoch::parse_utc(&s.start_utc).ok()?;
+    let start = epoch.utc(0.0).ok()?.mjd();
+    let end = epoch.utc(f64::from(s.duration_s)).ok()?.mjd();
+    let sources = EopTable::embedded().ok()?.sources_between(start, end);
+    if sources.iter().all(|&src| src == EopSource::C04) {
+        return None;
+    }
+    Some(
+        sources
+            .iter()
+            .map(|src| src.describe())
+            .collect::<Vec<_>>()
+            .join(", then "),
+    )
 }
 
 /// The calibrator's a priori position error (east, north), rad, as the header logs it.

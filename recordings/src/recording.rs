@@ -807,6 +807,7 @@ mod tests {
             channel_frequencies_hz: vec![43e9],
             channel_width_hz: 1.0,
             static_draws: Vec::new(),
+            eop_series: None,
         };
         let e = super::RecordingWriter::create(path, &header, 0)
             .and_then(|w| w.finish(true))

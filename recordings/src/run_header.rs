@@ -73,4 +73,8 @@ pub struct RunHeader {
     pub channel_width_hz: f64,
     /// Per-pass random draws.
     pub static_draws: Vec<StaticDraw>,
+    /// The Earth-orientation series the run's dates fall in, when not the IERS C04 alone
+    /// (e.g. "IERS Bulletin A predictions (finals2000A)"); absent: C04 throughout.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eop_series: Option<String>,
 }

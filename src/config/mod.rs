@@ -59,6 +59,11 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         include_str!("presets/mfpr-43-8.toml"),
     ),
     (
+        "evn-kvn-vera-22ghz",
+        "EVN + KVN + VERA at 22 GHz from the built-in catalogue, ground only, in 2027",
+        include_str!("presets/evn-kvn-vera-22ghz.toml"),
+    ),
+    (
         "fig4-6",
         "figure 4-6: one space baseline, 0.3 / 1 Jy, C_w = 1",
         include_str!("presets/fig4-6.toml"),
@@ -187,7 +192,8 @@ impl From<ConfigError> for ConfigErrors {
 }
 
 /// Keys a layer may add although the default does not have them: the calibrator band of
-/// multi-frequency phase referencing (section 5.1). They stay out of the default so that an
+/// multi-frequency phase referencing (section 5.1), the ground's named networks and the
+/// user's own antennas (`[[ground.antenna]]`). They stay out of the default so that an
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
 pub const OPTIONAL_KEYS: &[&str] = &[
@@ -197,6 +203,21 @@ pub const OPTIONAL_KEYS: &[&str] = &[
     "ground.calibrator_sefd_zenith",
     "ground.calibrator_zenith_opacity",
     "space[].calibrator_sefd",
+    "ground.network",
+    "ground.antenna",
+    "ground.antenna[].code",
+    "ground.antenna[].name",
+    "ground.antenna[].position",
+    "ground.antenna[].latitude",
+    "ground.antenna[].longitude",
+    "ground.antenna[].height",
+    "ground.antenna[].sefd_zenith",
+    "ground.antenna[].sefd_bands",
+    "ground.antenna[].calibrator_sefd_zenith",
+    "ground.antenna[].zenith_opacity",
+    "ground.antenna[].calibrator_zenith_opacity",
+    "ground.antenna[].elevation_limit",
+    "ground.antenna[].c_w",
 ];
 
 /// `space[3].sefd` -> `space[].sefd`.
