@@ -17,7 +17,8 @@ fn values_at_table_nodes_match_raw_lines() {
     // Halfway to 2007-01-02 (UT1-UTC 0.0369389): the mean of the two lines.
     let v = table.at(54101.5).expect("in range");
     assert!((v.ut1_utc_s - 0.5 * (0.0376053 + 0.0369389)).abs() < 1e-12);
-    assert_eq!(table.mjd_range(), (47892.0, 61343.0));
+    // C04 to 61343 (2026-10-30), then Bulletin A to its last prediction, 61742 (2027-12-03).
+    assert_eq!(table.mjd_range(), (47892.0, 61742.0));
 }
 
 #[test]
@@ -46,10 +47,10 @@ fn out_of_range_and_parse_errors_carry_the_numbers() {
         EopError::OutOfRange {
             mjd: 40000.0,
             first_mjd: 47892.0,
-            last_mjd: 61343.0
+            last_mjd: 61742.0
         }
     );
-    assert!(err.to_string().contains("47892") && err.to_string().contains("61343"));
+    assert!(err.to_string().contains("47892") && err.to_string().contains("61742"));
     assert!(table.at(f64::NAN).is_err());
     let text = "# header\n\
 1990   1   1   0  47892.00   -0.132629    0.163086   0.3287825    0.000159   -0.000059\n\
@@ -109,4 +110,44 @@ fn offsets_add_to_eop_and_errors_name_the_input() {
         early.scales(0.0),
         Err(TimeError::Eop(EopError::OutOfRange { .. }))
     ));
+}
+
+#[test]
+fn bulletin_a_continues_c04_and_the_last_prediction_is_held() {
+    use stations::eop::EopSource;
+    let table = EopTable::embedded().expect("table");
+    // Raw lines of finals2000A (stations/data/iers/finals2000A.2026-10-31-on):
+    // 2611 6 61350.00 I  0.131710 ...  0.319282 ...  I-0.0609330 ... I     0.399 ...    -0.078
+    // 27 315 61479.00 P  0.103009 ...  0.435009 ...  P-0.1985915 (no nutation: dX, dY held)
+    // 2712 3 61742.00 P  0.118982 ...  0.286188 ...  P-0.2740264
+    let v = table.at(61350.0).expect("measured Bulletin A");
+    assert!((v.xp_rad - 0.131710 * RAD_PER_ARCSEC).abs() < 1e-15);
+    assert!((v.ut1_utc_s - -0.0609330).abs() < 1e-12);
+    assert!((v.dx_rad - 0.399e-3 * RAD_PER_ARCSEC).abs() < 1e-18);
+    assert!((v.dy_rad - -0.078e-3 * RAD_PER_ARCSEC).abs() < 1e-18);
+    let p = table.at(61479.0).expect("prediction");
+    assert!((p.yp_rad - 0.435009 * RAD_PER_ARCSEC).abs() < 1e-15);
+    assert!((p.ut1_utc_s - -0.1985915).abs() < 1e-12);
+    let last = table.at(61742.0).expect("last prediction");
+    assert!((last.ut1_utc_s - -0.2740264).abs() < 1e-12);
+    for later in [61742.5, 62000.0, 70000.0] {
+        assert_eq!(table.at(later).expect("held"), last, "MJD {later}");
+    }
+    // The C04 value on its last day is untouched by the continuation.
+    let c04 = EopTable::parse_c04(include_str!("../data/iers/eopc04.1990-now")).expect("c04");
+    assert_eq!(table.at(61343.0).expect("c04"), c04.at(61343.0).expect("c04"));
+    assert_eq!(table.sources_between(54101.0, 54102.0), [EopSource::C04]);
+    assert_eq!(
+        table.sources_between(61343.5, 61344.5),
+        [EopSource::C04, EopSource::BulletinA]
+    );
+    assert_eq!(
+        table.sources_between(61741.0, 61750.0),
+        [EopSource::Prediction, EopSource::Held]
+    );
+    // A 2030 epoch has time scales (no new leap second assumed: TT-UTC stays 69.184 s).
+    let epoch = ObservingEpoch::parse_utc("2030-06-01T00:00:00 UTC").expect("parses");
+    let ts = epoch.scales(0.0).expect("scales in 2030");
+    let tt_utc = ts.tt.days_since(&ts.utc) * 86_400.0;
+    assert!((tt_utc - 69.184).abs() < 1e-6, "TT-UTC = {tt_utc}");
 }
