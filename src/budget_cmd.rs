@@ -51,15 +51,24 @@ pub fn render(
     settings: Option<&Settings>,
     elevation_rad: f64,
     ground: bool,
+    pair: Option<&str>,
     json: bool,
 ) -> Result<String> {
-    let inputs: Vec<budget::BudgetInputs> = match settings {
+    let mut inputs: Vec<budget::BudgetInputs> = match settings {
         None => budget::TABLE_3_1_BANDS_HZ
             .iter()
             .map(|&f| budget::BudgetInputs::table_3_1(f))
             .collect(),
         Some(s) => vec![inputs_for(s, elevation_rad)],
     };
+    let ground = ground || pair.is_some();
+    if let (Some(pair), Some(s)) = (pair, settings) {
+        let (a, b) = baseline_sefds(s, pair)?;
+        for i in &mut inputs {
+            i.thermal.sefd_1_jy = a;
+            i.thermal.sefd_2_jy = b;
+        }
+    }
     let budgets = inputs
         .into_iter()
         .map(|mut b| {
@@ -78,6 +87,30 @@ pub fn render(
     } else {
         Ok(budget::render_table(&budgets))
     }
+}
+
+/// The zenith SEFDs (Jy) of the two ground antennas of `pair`, "A-B" by their codes in the
+/// configured array (each its own: the catalogue's in the band, or its `[[ground.antenna]]`).
+///
+/// # Errors
+/// A pair not of the form "A-B", or a code the array does not have.
+pub fn baseline_sefds(s: &Settings, pair: &str) -> Result<(f64, f64)> {
+    let (a, b) = pair
+        .split_once('-')
+        .ok_or_else(|| anyhow::anyhow!("--baseline {pair}: give two ground antennas as A-B, e.g. Ef-T6"))?;
+    let sefd = |code: &str| {
+        s.ground_stations
+            .iter()
+            .find(|c| c.eq_ignore_ascii_case(code))
+            .map(|c| s.ground_sefd_of(c))
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--baseline {pair}: {code} is not a ground antenna of the array ({})",
+                    s.ground_stations.join(", ")
+                )
+            })
+    };
+    Ok((sefd(a)?, sefd(b)?))
 }
 
 /// A term of the budget that the simulation can isolate.

@@ -182,22 +182,60 @@ fn a_structure_coefficient_of_zero_is_refused_by_its_key() {
     );
 }
 
-/// The Earth orientation is known for a span of dates: an observation outside it is refused
-/// by the key that puts it there (the stations' table is the bound).
+/// An observation that starts before the Earth-orientation series (IERS C04 from 1990) is
+/// refused by `observation.start`; one past the predictions is not (the last prediction is
+/// held, and the summary says so).
 #[test]
-fn an_observation_outside_the_earth_orientation_table_is_refused_by_key() {
+fn an_observation_before_the_earth_orientation_series_is_refused_by_key() {
     let err = refused(
         "eop-start",
-        "[observation]\nstart = \"2100-01-01T00:00:00 UTC\"\n",
+        "[observation]\nstart = \"1985-01-01T00:00:00 UTC\"\n",
         1,
         &["observation.start"],
     );
     assert!(err.contains("IERS EOP C04"), "{err}");
+}
+
+/// Every bad value of a user's own antenna is reported by its key, at once; an unknown
+/// network is named with the known ones; a catalogue antenna without the observing band is
+/// named with its bands.
+#[test]
+fn bad_ground_antennas_are_refused_by_key() {
     refused(
-        "eop-end",
-        "[observation]\nstart = \"2026-01-01T00:00:00 UTC\"\nduration = \"20000 d\"\n",
+        "antenna",
+        "[ground]\nstations = [\"Ef\", \"T6\", \"XX\"]\nsefd_zenith = \"catalogue\"\n\
+         [[ground.antenna]]\ncode = \"XX\"\nposition = [\"1 m\", \"2 m\"]\n\
+         elevation_limit = \"95 deg\"\nc_w = -1.0\nzenith_opacity = 7.0\n",
+        5,
+        &[
+            "ground.antenna[0].position",
+            "ground.antenna[0].elevation_limit",
+            "ground.antenna[0].c_w",
+            "ground.antenna[0].zenith_opacity",
+            "ground.antenna[0].sefd_zenith",
+        ],
+    );
+    let err = refused(
+        "network",
+        "[ground]\nnetwork = \"EVM\"\n",
         1,
-        &["observation.duration"],
+        &["ground.network"],
+    );
+    assert!(err.contains("EVN") && err.contains("KVN"), "{err}");
+    // At 43 GHz with catalogue SEFDs, the EVN's Westerbork has no 7-mm receiver.
+    let err = refused(
+        "band",
+        "[ground]\nstations = [\"Ef\", \"Wb\", \"T6\"]\nsefd_zenith = \"catalogue\"\n",
+        1,
+        &["ground.stations[1]"],
+    );
+    assert!(err.contains("Westerbork") && err.contains("3.6 cm"), "{err}");
+    refused(
+        "geocentre",
+        "[ground]\nstations = [\"Ef\", \"T6\"]\n[[ground.antenna]]\ncode = \"YY\"\n\
+         latitude = \"91 deg\"\nlongitude = \"10 deg\"\nheight = \"100 m\"\n",
+        1,
+        &["ground.antenna[0].latitude"],
     );
 }
 

@@ -25,6 +25,10 @@ pub struct Args {
     /// A ground baseline (two antennas at the same elevation) instead of a space baseline.
     #[arg(long)]
     pub ground: bool,
+    /// A ground baseline between two antennas of the configured array, "A-B" by code (e.g.
+    /// Ef-T6): their own zenith SEFDs in the thermal term, both at `--elevation`.
+    #[arg(long, value_name = "A-B")]
+    pub baseline: Option<String>,
     /// Beside each term, the simulated RMS residual after phase referencing with that error
     /// alone (space baselines, sample by sample against the full equation at the sample's
     /// elevation and projected baseline).
@@ -70,10 +74,16 @@ pub fn run(a: Args) -> Outcome {
     } else {
         None
     };
+    if a.baseline.is_some() && settings.is_none() {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--baseline needs a configured array (--config or --preset)"
+        )));
+    }
     let text = budget_cmd::render(
         settings.as_ref(),
         a.elevation.to_radians(),
         a.ground,
+        a.baseline.as_deref(),
         a.json,
     )
     .map_err(Failure::Input)?;

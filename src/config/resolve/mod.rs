@@ -194,6 +194,43 @@ mod tests {
         assert!(e.contains(&format!("`{key}`")), "{text}: {e}");
     }
 
+    /// A mixed array: catalogue antennas with their catalogue SEFDs in the band and their
+    /// elevation limits above the array's, a network by name, and a user's antenna by
+    /// geodetic coordinates with its own SEFD per band, opacity, limit and `C_w`; each value
+    /// reaches the station stage's description of the antenna.
+    #[test]
+    fn catalogue_networks_and_own_antennas_reach_the_stations() {
+        let s = accepted(
+            "space = []\n[frequency]\nsky_frequency = \"22 GHz\"\n\
+             [ground]\nstations = [\"Ef\", \"Pa\", \"KVN\", \"Xa\"]\nsefd_zenith = \"catalogue\"\n\
+             elevation_limit = \"10 deg\"\n\
+             [[ground.antenna]]\ncode = \"Xa\"\nlatitude = \"38.4 deg\"\nlongitude = \"-79.8 deg\"\n\
+             height = \"800 m\"\nsefd_bands = { \"8.4 GHz\" = \"300 Jy\", \"22.2 GHz\" = \"900 Jy\" }\n\
+             zenith_opacity = 0.1\nelevation_limit = \"15 deg\"\nc_w = 4.0\n",
+        );
+        assert_eq!(s.ground_stations, ["Ef", "Pa", "Ky", "Ku", "Kt", "Kc", "Xa"]);
+        let specs = s.ground_specs();
+        // Catalogue 1.3-cm SEFDs (stations/data/planobs/stations_catalog.inp): Ef 70, Pa 250,
+        // Ky 1288 Jy; Parkes' limit 30.5 deg is above the array's 10 deg, Effelsberg's 9 is not.
+        assert_eq!(specs[0].sefd_zenith_jy, 70.0);
+        assert_eq!(specs[1].sefd_zenith_jy, 250.0);
+        assert_eq!(specs[2].sefd_zenith_jy, 1288.0);
+        assert!((specs[0].elevation_limit_rad - 10f64.to_radians()).abs() < 1e-15);
+        assert!((specs[1].elevation_limit_rad - 30.5f64.to_radians()).abs() < 1e-15);
+        let xa = &specs[6];
+        assert_eq!(xa.sefd_zenith_jy, 900.0);
+        assert_eq!(xa.zenith_opacity, 0.1);
+        assert!((xa.elevation_limit_rad - 15f64.to_radians()).abs() < 1e-15);
+        assert_eq!(xa.troposphere_scale, 2.0);
+        let site = xa.site_at(61479.5).expect("site");
+        assert!((site.geodetic.latitude_rad.to_degrees() - 38.4).abs() < 1e-9);
+        assert!((site.geodetic.longitude_rad.to_degrees() - -79.8).abs() < 1e-9);
+        assert!((site.geodetic.height_m - 800.0).abs() < 1e-6);
+        // The array's one number: the geometric mean of the antennas' SEFDs.
+        let mean = specs.iter().map(|g| g.sefd_zenith_jy.ln()).sum::<f64>() / 7.0;
+        assert!((s.ground_sefd_zenith_jy - mean.exp()).abs() < 1e-9);
+    }
+
     /// What the configuration accepts at the edges of its troposphere rules, the model
     /// accepts; just past the model's own edges, the configuration refuses by key.
     #[test]
