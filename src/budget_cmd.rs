@@ -95,9 +95,9 @@ pub fn render(
 /// # Errors
 /// A pair not of the form "A-B", or a code the array does not have.
 pub fn baseline_sefds(s: &Settings, pair: &str) -> Result<(f64, f64)> {
-    let (a, b) = pair
-        .split_once('-')
-        .ok_or_else(|| anyhow::anyhow!("--baseline {pair}: give two ground antennas as A-B, e.g. Ef-T6"))?;
+    let (a, b) = pair.split_once('-').ok_or_else(|| {
+        anyhow::anyhow!("--baseline {pair}: give two ground antennas as A-B, e.g. Ef-T6")
+    })?;
     let sefd = |code: &str| {
         s.ground_stations
             .iter()

@@ -81,7 +81,8 @@ const SPACE_DIAMETER_M: f64 = 9.0;
 fn telescope(s: &Settings) -> &'static str {
     let vlba = stations::catalogue::network("VLBA").ok().flatten();
     let all_vlba = vlba.is_some_and(|n| {
-        s.ground_stations.iter().all(|c| n.stations.contains(c)) && s.ground_overrides.iter().all(|o| o.position.is_none())
+        s.ground_stations.iter().all(|c| n.stations.contains(c))
+            && s.ground_overrides.iter().all(|o| o.position.is_none())
     });
     if all_vlba { "VLBA" } else { "VLBI" }
 }

@@ -229,7 +229,10 @@ fn bad_ground_antennas_are_refused_by_key() {
         1,
         &["ground.stations[1]"],
     );
-    assert!(err.contains("Westerbork") && err.contains("3.6 cm"), "{err}");
+    assert!(
+        err.contains("Westerbork") && err.contains("3.6 cm"),
+        "{err}"
+    );
     refused(
         "geocentre",
         "[ground]\nstations = [\"Ef\", \"T6\"]\n[[ground.antenna]]\ncode = \"YY\"\n\

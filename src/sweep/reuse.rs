@@ -140,8 +140,15 @@ fn ground_key(g: &GroundSpec) -> (String, f64, String, f64) {
         zenith_opacity: _,
         calibrator_band: _,
     } = g;
-    let position = position.as_ref().map_or(String::new(), |p| format!("{p:?}"));
-    (code.clone(), *elevation_limit_rad, position, *troposphere_scale)
+    let position = position
+        .as_ref()
+        .map_or(String::new(), |p| format!("{p:?}"));
+    (
+        code.clone(),
+        *elevation_limit_rad,
+        position,
+        *troposphere_scale,
+    )
 }
 
 /// An orbiting antenna's part of the key: all but its radiometry and ODDA.

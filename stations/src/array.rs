@@ -39,6 +39,7 @@ use recordings::{
     StationSample, SwitchingSchedule,
 };
 
+use crate::catalogue::{self, SitePosition};
 use crate::eclipse::{eclipse_flags, sun_gcrs_from_frame};
 use crate::frames::{Direction, EarthFrame, FrameError, limb_angle_rad, source_unit_vector};
 use crate::geometric_errors::{
@@ -55,7 +56,6 @@ use crate::troposphere::{
     PiercePlan, SPEED_OF_LIGHT_M_S, TroposphereError, TroposphereParams, TroposphereScreen,
     TroposphereSpectrum,
 };
-use crate::catalogue::{self, SitePosition};
 use crate::vlba::{GroundStation, StationError};
 
 /// Step of the shared Earth-orientation grid, s (interpolation error < 1e-5 m, frames.rs).
@@ -151,8 +151,8 @@ impl GroundSpec {
         match &self.position {
             Some(p) => p.at_mjd(&self.code, &self.code, mjd),
             None => {
-                let entry = catalogue::station(&self.code)?.ok_or_else(|| {
-                    StationError::UnknownCode {
+                let entry =
+                    catalogue::station(&self.code)?.ok_or_else(|| StationError::UnknownCode {
                         code: self.code.clone(),
                         valid: catalogue::catalogue()
                             .map(|all| {
@@ -162,8 +162,7 @@ impl GroundSpec {
                                     .join(", ")
                             })
                             .unwrap_or_default(),
-                    }
-                })?;
+                    })?;
                 entry.position.at_mjd(&entry.code, &entry.name, mjd)
             }
         }

@@ -314,7 +314,10 @@ fn elevation_limit(
             return Ok((low, format!("SCHED stations.dat STATION={name} AX2LIM")));
         }
         if let Some(za) = number(&block, "ZALIM") {
-            return Ok((90.0 - za, format!("SCHED stations.dat STATION={name} ZALIM")));
+            return Ok((
+                90.0 - za,
+                format!("SCHED stations.dat STATION={name} ZALIM"),
+            ));
         }
     }
     let planner = planobs
@@ -428,7 +431,9 @@ fn position(
             .filter_map(|v| v.trim().parse().ok())
             .collect();
         let [x, y, z] = xyz[..] else {
-            return Err(format!("planner section [{section}] has no X, Y, Z position"));
+            return Err(format!(
+                "planner section [{section}] has no X, Y, Z position"
+            ));
         };
         return Ok((
             SitePosition::fixed([x, y, z]),
@@ -456,7 +461,11 @@ fn catalogue_row(line: &str) -> Result<CatalogueStation, String> {
                 b.sefd_jy = sefd_jy;
                 b.source = VLBA_SEFD_SOURCE;
             }
-            None => return Err(format!("{code}: the planner has no {wavelength_cm}-cm band")),
+            None => {
+                return Err(format!(
+                    "{code}: the planner has no {wavelength_cm}-cm band"
+                ));
+            }
         }
     }
     Ok(CatalogueStation {

@@ -227,8 +227,16 @@ impl EopTable {
                 x_arcsec: field(l, line, 18..27, "PM_x_A")?,
                 y_arcsec: field(l, line, 37..46, "PM_y_A")?,
                 ut1_utc_s: field(l, line, 58..68, "UT1_UTC_A")?,
-                dx_arcsec: if nutation { mas(97..106, "dX_2000A_A")? } else { previous.dx_arcsec },
-                dy_arcsec: if nutation { mas(116..125, "dY_2000A_A")? } else { previous.dy_arcsec },
+                dx_arcsec: if nutation {
+                    mas(97..106, "dX_2000A_A")?
+                } else {
+                    previous.dx_arcsec
+                },
+                dy_arcsec: if nutation {
+                    mas(116..125, "dY_2000A_A")?
+                } else {
+                    previous.dy_arcsec
+                },
                 source: if l.get(16..17) == Some("P") {
                     EopSource::Prediction
                 } else {

@@ -43,13 +43,18 @@ fn effelsberg_tianma_and_parkes_hobart_in_2027_match_astropy() {
     let sites: Vec<_> = codes
         .iter()
         .map(|c| {
-            let s = catalogue::station(c).expect("catalogue").expect("known code");
+            let s = catalogue::station(c)
+                .expect("catalogue")
+                .expect("known code");
             s.position.at_mjd(c, &s.name, mjd).expect("site")
         })
         .collect();
     for (site, code) in sites.iter().zip(codes) {
         let theirs = vec3(&fx["stations_itrf_m"][code]);
-        assert!((site.itrf_m - theirs).norm() < 1e-6, "{code}: input position");
+        assert!(
+            (site.itrf_m - theirs).norm() < 1e-6,
+            "{code}: input position"
+        );
     }
     let site = |c: &str| &sites[codes.iter().position(|k| *k == c).expect("code")];
     let source = |name: &str| {
@@ -59,12 +64,17 @@ fn effelsberg_tianma_and_parkes_hobart_in_2027_match_astropy() {
             .iter()
             .find(|s| s["name"] == name)
             .expect("source");
-        (s["ra_rad"].as_f64().expect("ra"), s["dec_rad"].as_f64().expect("dec"))
+        (
+            s["ra_rad"].as_f64().expect("ra"),
+            s["dec_rad"].as_f64().expect("dec"),
+        )
     };
     let (mut dr, mut duvw, mut del, mut ddut1) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut compared = 0;
     for ep in fx["epochs"].as_array().expect("epochs") {
-        let ts = epoch.scales(ep["t_s"].as_f64().expect("t")).expect("scales");
+        let ts = epoch
+            .scales(ep["t_s"].as_f64().expect("t"))
+            .expect("scales");
         ddut1 = ddut1.max((ts.eop.ut1_utc_s - ep["ut1_utc_s"].as_f64().expect("dut1")).abs());
         let frame = EarthFrame::at(&ts).expect("frame");
         for code in codes {

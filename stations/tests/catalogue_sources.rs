@@ -44,7 +44,12 @@ fn planobs_sefd(section: &str, band: &str) -> f64 {
         .lines()
         .find(|l| l.to_ascii_lowercase().starts_with(&key))
         .unwrap_or_else(|| panic!("[{section}] {key}"));
-    line.split('=').nth(1).expect("value").trim().parse().expect("number")
+    line.split('=')
+        .nth(1)
+        .expect("value")
+        .trim()
+        .parse()
+        .expect("number")
 }
 
 #[test]
@@ -64,7 +69,12 @@ fn positions_are_locations_dat_at_its_own_epoch() {
         let s = catalogue::station(code).expect("catalogue").expect(code);
         let ours = s.position.itrf_m(epoch);
         for k in 0..3 {
-            assert!((ours[k] - xyz[k]).abs() < 1e-6, "{code} axis {k}: {} vs {}", ours[k], xyz[k]);
+            assert!(
+                (ours[k] - xyz[k]).abs() < 1e-6,
+                "{code} axis {k}: {} vs {}",
+                ours[k],
+                xyz[k]
+            );
         }
     }
 }
@@ -82,19 +92,21 @@ fn sched_and_the_planner_agree_on_where_the_antennas_are() {
         if !s.position_source.starts_with("SCHED locations.dat") || s.code == "Y1" {
             continue;
         }
-        let section = PLANOBS
-            .split("\n[")
-            .find(|b| {
-                b.lines()
-                    .any(|l| l.trim().eq_ignore_ascii_case(&format!("code = {}", s.code)))
-            });
+        let section = PLANOBS.split("\n[").find(|b| {
+            b.lines()
+                .any(|l| l.trim().eq_ignore_ascii_case(&format!("code = {}", s.code)))
+        });
         let Some(section) = section else { continue };
         let Some(line) = section.lines().find(|l| l.starts_with("position =")) else {
             continue;
         };
-        let p: Vec<f64> = line[10..].split(',').map(|v| v.trim().parse().expect("xyz")).collect();
+        let p: Vec<f64> = line[10..]
+            .split(',')
+            .map(|v| v.trim().parse().expect("xyz"))
+            .collect();
         let ours = s.position.itrf_m(58849.0);
-        let d = ((ours[0] - p[0]).powi(2) + (ours[1] - p[1]).powi(2) + (ours[2] - p[2]).powi(2)).sqrt();
+        let d =
+            ((ours[0] - p[0]).powi(2) + (ours[1] - p[1]).powi(2) + (ours[2] - p[2]).powi(2)).sqrt();
         if d >= 5.0 {
             far.push(s.code.as_str());
         }
@@ -105,7 +117,11 @@ fn sched_and_the_planner_agree_on_where_the_antennas_are() {
     // SCHED's RT1, 144 m from the planner's point; Ak: SCHED's antenna 32, 4 km from the
     // planner's; Wz: 123 m, the 20-m or the 13-m antenna), and the ARO 12 m, whose SCHED
     // entry is a 1990s position 6.7 m from the planner's.
-    assert_eq!(far, ["Wb", "Wz", "Ak", "Ao"], "antennas more than 5 m apart");
+    assert_eq!(
+        far,
+        ["Wb", "Wz", "Ak", "Ao"],
+        "antennas more than 5 m apart"
+    );
 }
 
 #[test]
@@ -130,11 +146,21 @@ fn sefds_are_the_cited_tables() {
         assert_eq!(b.source, PLANOBS_SEFD_SOURCE);
     }
     // The VLBA's 1-cm SEFDs: the gains file's Tsys/DPFU at 2023-12-01.
-    for line in VLBA_SEFD.lines().filter(|l| l.starts_with("2023-12-01,1cm,")) {
+    for line in VLBA_SEFD
+        .lines()
+        .filter(|l| l.starts_with("2023-12-01,1cm,"))
+    {
         let cols: Vec<&str> = line.split(',').collect();
-        let s = catalogue::station(cols[2]).expect("catalogue").expect("VLBA code");
+        let s = catalogue::station(cols[2])
+            .expect("catalogue")
+            .expect("VLBA code");
         let b = s.band_at(22.2e9).expect("1-cm band");
-        assert_eq!(b.sefd_jy, cols[12].parse::<f64>().expect("SEFD"), "{}", cols[2]);
+        assert_eq!(
+            b.sefd_jy,
+            cols[12].parse::<f64>().expect("SEFD"),
+            "{}",
+            cols[2]
+        );
         assert_eq!(b.source, VLBA_SEFD_SOURCE);
     }
 }
@@ -142,9 +168,16 @@ fn sefds_are_the_cited_tables() {
 #[test]
 fn the_vlba_is_the_papers_positions_to_the_bit() {
     for a in stations::vlba::vlba_antennas().expect("vlba") {
-        let c = catalogue::station(&a.code).expect("catalogue").expect("VLBA code");
+        let c = catalogue::station(&a.code)
+            .expect("catalogue")
+            .expect("VLBA code");
         for mjd in [54101.958, 58000.0, 61479.5] {
-            assert_eq!(c.position.itrf_m(mjd), a.position_itrf_m(mjd), "{} at {mjd}", a.code);
+            assert_eq!(
+                c.position.itrf_m(mjd),
+                a.position_itrf_m(mjd),
+                "{} at {mjd}",
+                a.code
+            );
         }
     }
 }

@@ -135,7 +135,10 @@ fn bulletin_a_continues_c04_and_the_last_prediction_is_held() {
     }
     // The C04 value on its last day is untouched by the continuation.
     let c04 = EopTable::parse_c04(include_str!("../data/iers/eopc04.1990-now")).expect("c04");
-    assert_eq!(table.at(61343.0).expect("c04"), c04.at(61343.0).expect("c04"));
+    assert_eq!(
+        table.at(61343.0).expect("c04"),
+        c04.at(61343.0).expect("c04")
+    );
     assert_eq!(table.sources_between(54101.0, 54102.0), [EopSource::C04]);
     assert_eq!(
         table.sources_between(61343.5, 61344.5),

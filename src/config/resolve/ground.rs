@@ -169,11 +169,17 @@ fn station_list(r: &mut Resolver, g: &RawGround, known: &[CatalogueStation]) -> 
             continue;
         }
         if key == "ground.network" {
-            r.fail(&at, format!("unknown network \"{entry}\"; known: {}", network_names()));
+            r.fail(
+                &at,
+                format!("unknown network \"{entry}\"; known: {}", network_names()),
+            );
             continue;
         }
         let own = g.antenna.iter().find(|a| a.code == *entry);
-        let code = match (known.iter().find(|s| s.code.eq_ignore_ascii_case(entry)), own) {
+        let code = match (
+            known.iter().find(|s| s.code.eq_ignore_ascii_case(entry)),
+            own,
+        ) {
             (_, Some(a)) => a.code.clone(),
             (Some(s), None) => s.code.clone(),
             (None, None) => {
@@ -209,7 +215,12 @@ fn station_list(r: &mut Resolver, g: &RawGround, known: &[CatalogueStation]) -> 
 
 fn network_names() -> String {
     catalogue::networks()
-        .map(|n| n.iter().map(|n| n.name.as_str()).collect::<Vec<_>>().join(", "))
+        .map(|n| {
+            n.iter()
+                .map(|n| n.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
         .unwrap_or_default()
 }
 
@@ -227,7 +238,7 @@ fn overrides(
 ) -> Vec<GroundOverride> {
     let mut out = Vec::new();
     for (k, code) in stations.iter().enumerate() {
-        let entry = known.iter().find(|s| s.code == *code);
+        let entry = known.iter().find(|s| s.code.eq_ignore_ascii_case(code));
         let own = g.antenna.iter().position(|a| a.code == *code);
         let mut o = GroundOverride {
             code: code.clone(),
@@ -307,22 +318,34 @@ fn antenna(
     o.name = a.name.clone();
     o.position = position(r, a, i, in_catalogue);
     let positive = |v: f64| v > 0.0;
-    let sefd_at = |r: &mut Resolver, hz: f64, single: &Option<String>, single_key: &str| {
-        match (single, &a.sefd_bands) {
-            (Some(_), Some(_)) => {
-                r.fail(&key(single_key), "give either this or sefd_bands, not both");
-                None
-            }
-            (Some(text), None) => Some(r.ranged(&key(single_key), text, FluxDensity, positive, "must be positive")),
-            (None, Some(table)) => band_sefd(r, table, hz, &key("sefd_bands")),
-            (None, None) => None,
+    let sefd_at = |r: &mut Resolver, hz: f64, single: &Option<String>, single_key: &str| match (
+        single,
+        &a.sefd_bands,
+    ) {
+        (Some(_), Some(_)) => {
+            r.fail(&key(single_key), "give either this or sefd_bands, not both");
+            None
         }
+        (Some(text), None) => Some(r.ranged(
+            &key(single_key),
+            text,
+            FluxDensity,
+            positive,
+            "must be positive",
+        )),
+        (None, Some(table)) => band_sefd(r, table, hz, &key("sefd_bands")),
+        (None, None) => None,
     };
     if let Some(v) = sefd_at(r, bands.target_hz, &a.sefd_zenith, "sefd_zenith") {
         o.sefd_zenith_jy = Some(v);
     }
     if let Some(cal_hz) = bands.calibrator_hz
-        && let Some(v) = sefd_at(r, cal_hz, &a.calibrator_sefd_zenith, "calibrator_sefd_zenith")
+        && let Some(v) = sefd_at(
+            r,
+            cal_hz,
+            &a.calibrator_sefd_zenith,
+            "calibrator_sefd_zenith",
+        )
     {
         o.calibrator_sefd_zenith_jy = Some(v);
     }
@@ -348,7 +371,11 @@ fn antenna(
     }
     for (name, value, slot) in [
         ("zenith_opacity", a.zenith_opacity, &mut o.zenith_opacity),
-        ("calibrator_zenith_opacity", a.calibrator_zenith_opacity, &mut o.calibrator_zenith_opacity),
+        (
+            "calibrator_zenith_opacity",
+            a.calibrator_zenith_opacity,
+            &mut o.calibrator_zenith_opacity,
+        ),
     ] {
         if let Some(v) = value {
             if (0.0..5.0).contains(&v) {
@@ -389,14 +416,20 @@ fn band_sefd(
         let f = match parse(freq, Dimension::Frequency) {
             Ok(f) if f > 0.0 => f,
             _ => {
-                r.fail(key, format!("\"{freq}\": each key must be a sky frequency, e.g. \"22 GHz\""));
+                r.fail(
+                    key,
+                    format!("\"{freq}\": each key must be a sky frequency, e.g. \"22 GHz\""),
+                );
                 continue;
             }
         };
         let s = match parse(sefd, Dimension::FluxDensity) {
             Ok(s) if s > 0.0 => s,
             _ => {
-                r.fail(key, format!("\"{freq}\" = \"{sefd}\": must be a positive flux density"));
+                r.fail(
+                    key,
+                    format!("\"{freq}\" = \"{sefd}\": must be a positive flux density"),
+                );
                 continue;
             }
         };
@@ -413,13 +446,21 @@ fn band_sefd(
 
 /// The position of `[[ground.antenna]]` `i`: `position` (ITRF X, Y, Z) or `latitude`,
 /// `longitude` and `height` (WGS84), or none for a catalogue antenna (its catalogue position).
-fn position(r: &mut Resolver, a: &RawAntenna, i: usize, in_catalogue: bool) -> Option<SitePosition> {
+fn position(
+    r: &mut Resolver,
+    a: &RawAntenna,
+    i: usize,
+    in_catalogue: bool,
+) -> Option<SitePosition> {
     use Dimension::*;
     let key = |k: &str| format!("ground.antenna[{i}].{k}");
     let geodetic = [&a.latitude, &a.longitude, &a.height];
     let xyz = match (&a.position, geodetic.iter().any(|v| v.is_some())) {
         (Some(_), true) => {
-            r.fail(&key("position"), "give either position or latitude, longitude and height, not both");
+            r.fail(
+                &key("position"),
+                "give either position or latitude, longitude and height, not both",
+            );
             return None;
         }
         (None, false) => {
@@ -433,17 +474,35 @@ fn position(r: &mut Resolver, a: &RawAntenna, i: usize, in_catalogue: bool) -> O
                 r.fail(&key("position"), format!("{} values: give ITRF X, Y and Z, e.g. [\"4033947.26 m\", \"486990.79 m\", \"4900431.00 m\"]", p.len()));
                 return None;
             }
-            let v: Vec<f64> = p.iter().map(|t| r.quantity(&key("position"), t, Length)).collect();
+            let v: Vec<f64> = p
+                .iter()
+                .map(|t| r.quantity(&key("position"), t, Length))
+                .collect();
             [v[0], v[1], v[2]]
         }
         (None, true) => {
             let (Some(lat), Some(lon), Some(h)) = (&a.latitude, &a.longitude, &a.height) else {
-                r.fail(&key("latitude"), "give latitude, longitude and height together");
+                r.fail(
+                    &key("latitude"),
+                    "give latitude, longitude and height together",
+                );
                 return None;
             };
-            let lat = r.ranged(&key("latitude"), lat, Angle, |v| v.abs() <= PI / 2.0, "must be from -90 to 90 deg");
+            let lat = r.ranged(
+                &key("latitude"),
+                lat,
+                Angle,
+                |v| v.abs() <= PI / 2.0,
+                "must be from -90 to 90 deg",
+            );
             let lon = r.quantity(&key("longitude"), lon, Angle);
-            let h = r.ranged(&key("height"), h, Length, |v| (-500.0..9000.0).contains(&v), "must be from -500 m to 9 km (above the WGS84 ellipsoid)");
+            let h = r.ranged(
+                &key("height"),
+                h,
+                Length,
+                |v| (-500.0..9000.0).contains(&v),
+                "must be from -500 m to 9 km (above the WGS84 ellipsoid)",
+            );
             if !(lat.is_finite() && lon.is_finite() && h.is_finite()) {
                 return None;
             }

@@ -125,7 +125,9 @@ pub fn resolve(raw: &RawConfig) -> Result<Settings, Vec<ConfigError>> {
     );
     let bands = ground::Bands {
         target_hz: frequency.sky_frequency_hz,
-        calibrator_hz: frequency.calibrator_sky_frequency_hz.filter(|_| multi_frequency),
+        calibrator_hz: frequency
+            .calibrator_sky_frequency_hz
+            .filter(|_| multi_frequency),
     };
     let ground = ground::resolve(&mut r, &raw.ground, &bands);
     let space = space::resolve(&mut r, &raw.space, &ground.stations, multi_frequency);
@@ -208,7 +210,10 @@ mod tests {
              height = \"800 m\"\nsefd_bands = { \"8.4 GHz\" = \"300 Jy\", \"22.2 GHz\" = \"900 Jy\" }\n\
              zenith_opacity = 0.1\nelevation_limit = \"15 deg\"\nc_w = 4.0\n",
         );
-        assert_eq!(s.ground_stations, ["Ef", "Pa", "Ky", "Ku", "Kt", "Kc", "Xa"]);
+        assert_eq!(
+            s.ground_stations,
+            ["Ef", "Pa", "Ky", "Ku", "Kt", "Kc", "Xa"]
+        );
         let specs = s.ground_specs();
         // Catalogue 1.3-cm SEFDs (stations/data/planobs/stations_catalog.inp): Ef 70, Pa 250,
         // Ky 1288 Jy; Parkes' limit 30.5 deg is above the array's 10 deg, Effelsberg's 9 is not.
