@@ -53,6 +53,14 @@ impl Resolver {
         })
     }
 
+    /// Whether any key under `prefix` (e.g. `"ground."`) has been reported.
+    fn failed_under(&self, prefix: &str) -> bool {
+        self.errors.iter().any(|e| match e {
+            ConfigError::Invalid { key, .. } => key.starts_with(prefix),
+            _ => false,
+        })
+    }
+
     /// Report a problem with `key`.
     fn fail(&mut self, key: &str, message: impl Into<String>) {
         self.errors.push(ConfigError::Invalid {
@@ -131,7 +139,7 @@ pub fn resolve(raw: &RawConfig) -> Result<Settings, Vec<ConfigError>> {
     };
     let ground = ground::resolve(&mut r, &raw.ground, &bands);
     let space = space::resolve(&mut r, &raw.space, &ground.stations, multi_frequency);
-    if ground.stations.len() + space.len() < 2 {
+    if ground.stations.len() + space.len() < 2 && !r.failed_under("ground.") {
         r.fail(
             "ground.stations",
             "an interferometer needs at least two stations (ground plus space)",
