@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use correlator::{CorrelatorConfig, SourceField};
 use recordings::{RunHeader, SourceInfo, SourceRole};
-use stations::array::{ArrayConfig, ArrayPlan, GroundSpec, Station};
+use stations::array::{ArrayConfig, ArrayPlan, Station};
 
 use crate::settings::Settings;
 
@@ -31,20 +31,7 @@ pub fn array_config(s: &Settings) -> ArrayConfig {
             .iter()
             .map(|src| (src.ra_rad, src.dec_rad))
             .collect(),
-        ground: s
-            .ground_stations
-            .iter()
-            .map(|code| GroundSpec {
-                code: code.clone(),
-                sefd_zenith_jy: s.ground_sefd_zenith_jy,
-                zenith_opacity: s.zenith_opacity,
-                calibrator_band: (
-                    s.calibrator_ground_sefd_zenith_jy(),
-                    s.calibrator_zenith_opacity(),
-                ),
-                elevation_limit_rad: s.elevation_limit_rad,
-            })
-            .collect(),
+        ground: s.ground_specs(),
         space: s.space.clone(),
         troposphere: s.troposphere.enabled.then_some(s.troposphere.screen),
         static_zenith_error_m: s.troposphere.static_zenith_error_m,
@@ -174,7 +161,29 @@ pub fn run_header(
         channel_frequencies_hz: s.channel_frequencies_hz(),
         channel_width_hz: s.channel_width_hz(),
         static_draws: draws,
+        eop_series: eop_series(s),
     }
+}
+
+/// The Earth-orientation series the observation's dates fall in, joined by ", then ";
+/// `None` for the IERS C04 alone (the run header then says nothing, as before the series
+/// was continued).
+pub fn eop_series(s: &Settings) -> Option<String> {
+    use stations::eop::{EopSource, EopTable};
+    let epoch = stations::time::ObservingEpoch::parse_utc(&s.start_utc).ok()?;
+    let start = epoch.utc(0.0).ok()?.mjd();
+    let end = epoch.utc(f64::from(s.duration_s)).ok()?.mjd();
+    let sources = EopTable::embedded().ok()?.sources_between(start, end);
+    if sources.iter().all(|&src| src == EopSource::C04) {
+        return None;
+    }
+    Some(
+        sources
+            .iter()
+            .map(|src| src.describe())
+            .collect::<Vec<_>>()
+            .join(", then "),
+    )
 }
 
 /// The calibrator's a priori position error (east, north), rad, as the header logs it.

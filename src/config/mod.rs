@@ -59,6 +59,11 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         include_str!("presets/mfpr-43-8.toml"),
     ),
     (
+        "evn-kvn-vera-22ghz",
+        "EVN + KVN + VERA at 22 GHz from the built-in catalogue, ground only, in 2027",
+        include_str!("presets/evn-kvn-vera-22ghz.toml"),
+    ),
+    (
         "fig4-6",
         "figure 4-6: one space baseline, 0.3 / 1 Jy, C_w = 1",
         include_str!("presets/fig4-6.toml"),
@@ -193,7 +198,8 @@ impl From<ConfigError> for ConfigErrors {
 
 /// Keys a layer may add although the default does not have them: the calibrator band of
 /// multi-frequency phase referencing (section 5.1), an orbiting antenna's orbit from a TLE or
-/// an ephemeris, and the frame its orbit is determined in. They stay out of the default so that an
+/// an ephemeris and the frame its orbit is determined in, the ground's named networks and the
+/// user's own antennas (`[[ground.antenna]]`). They stay out of the default so that an
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
 pub const OPTIONAL_KEYS: &[&str] = &[
@@ -205,6 +211,21 @@ pub const OPTIONAL_KEYS: &[&str] = &[
     "space[].calibrator_sefd",
     "space[].orbit",
     "space[].od_frame",
+    "ground.network",
+    "ground.antenna",
+    "ground.antenna[].code",
+    "ground.antenna[].name",
+    "ground.antenna[].position",
+    "ground.antenna[].latitude",
+    "ground.antenna[].longitude",
+    "ground.antenna[].height",
+    "ground.antenna[].sefd_zenith",
+    "ground.antenna[].sefd_bands",
+    "ground.antenna[].calibrator_sefd_zenith",
+    "ground.antenna[].zenith_opacity",
+    "ground.antenna[].calibrator_zenith_opacity",
+    "ground.antenna[].elevation_limit",
+    "ground.antenna[].c_w",
 ];
 
 /// `space[3].sefd` -> `space[].sefd`.
@@ -475,12 +496,7 @@ fn resolve_table_after(
     let Some(raw) = raw else {
         return Err(ConfigErrors(errors));
     };
-    let catalogue = stations::vlba::vlba_antennas().map_err(|e| ConfigError::Invalid {
-        key: "ground.stations".into(),
-        message: e.to_string(),
-    })?;
-    let known: Vec<&str> = catalogue.iter().map(|a| a.code.as_str()).collect();
-    let settings = resolve::resolve(&raw, &known);
+    let settings = resolve::resolve(&raw);
     match settings {
         Ok(settings) if errors.is_empty() => {
             let text = toml::to_string(&table).map_err(|e| ConfigError::Type {

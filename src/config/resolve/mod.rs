@@ -53,6 +53,14 @@ impl Resolver {
         })
     }
 
+    /// Whether any key under `prefix` (e.g. `"ground."`) has been reported.
+    fn failed_under(&self, prefix: &str) -> bool {
+        self.errors.iter().any(|e| match e {
+            ConfigError::Invalid { key, .. } => key.starts_with(prefix),
+            _ => false,
+        })
+    }
+
     /// Report a problem with `key`.
     fn fail(&mut self, key: &str, message: impl Into<String>) {
         self.errors.push(ConfigError::Invalid {
@@ -109,9 +117,8 @@ impl Resolver {
     }
 }
 
-/// Resolve and validate; `known_ground` lists the ground-station codes the catalogue has.
-/// Every problem is reported, each by its key.
-pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<ConfigError>> {
+/// Resolve and validate. Every problem is reported, each by its key.
+pub fn resolve(raw: &RawConfig) -> Result<Settings, Vec<ConfigError>> {
     let mut r = Resolver { errors: Vec::new() };
     let observation = observation::resolve(&mut r, &raw.observation);
     let sources = sources::resolve(&mut r, &raw.sources);
@@ -124,7 +131,13 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         observation.duration_s,
         bigradient.as_ref(),
     );
-    let ground = ground::resolve(&mut r, &raw.ground, known_ground, multi_frequency);
+    let bands = ground::Bands {
+        target_hz: frequency.sky_frequency_hz,
+        calibrator_hz: frequency
+            .calibrator_sky_frequency_hz
+            .filter(|_| multi_frequency),
+    };
+    let ground = ground::resolve(&mut r, &raw.ground, &bands);
     let space = space::resolve(
         &mut r,
         &raw.space,
@@ -132,7 +145,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         multi_frequency,
         &observation,
     );
-    if ground.stations.len() + space.len() < 2 {
+    if ground.stations.len() + space.len() < 2 && !r.failed_under("ground.") {
         r.fail(
             "ground.stations",
             "an interferometer needs at least two stations (ground plus space)",
@@ -171,6 +184,7 @@ pub fn resolve(raw: &RawConfig, known_ground: &[&str]) -> Result<Settings, Vec<C
         elevation_limit_rad: ground.elevation_limit_rad,
         ground_sefd_zenith_jy: ground.sefd_zenith_jy,
         zenith_opacity: ground.zenith_opacity,
+        ground_overrides: ground.overrides,
         space,
         troposphere,
         ionosphere,
@@ -194,6 +208,46 @@ mod tests {
     fn refused_by(text: &str, key: &str) {
         let e = load_text(text, "t.toml").unwrap_err().to_string();
         assert!(e.contains(&format!("`{key}`")), "{text}: {e}");
+    }
+
+    /// A mixed array: catalogue antennas with their catalogue SEFDs in the band and their
+    /// elevation limits above the array's, a network by name, and a user's antenna by
+    /// geodetic coordinates with its own SEFD per band, opacity, limit and `C_w`; each value
+    /// reaches the station stage's description of the antenna.
+    #[test]
+    fn catalogue_networks_and_own_antennas_reach_the_stations() {
+        let s = accepted(
+            "space = []\n[frequency]\nsky_frequency = \"22 GHz\"\n\
+             [ground]\nstations = [\"Ef\", \"Pa\", \"KVN\", \"Xa\"]\nsefd_zenith = \"catalogue\"\n\
+             elevation_limit = \"10 deg\"\n\
+             [[ground.antenna]]\ncode = \"Xa\"\nlatitude = \"38.4 deg\"\nlongitude = \"-79.8 deg\"\n\
+             height = \"800 m\"\nsefd_bands = { \"8.4 GHz\" = \"300 Jy\", \"22.2 GHz\" = \"900 Jy\" }\n\
+             zenith_opacity = 0.1\nelevation_limit = \"15 deg\"\nc_w = 4.0\n",
+        );
+        assert_eq!(
+            s.ground_stations,
+            ["Ef", "Pa", "Ky", "Ku", "Kt", "Kc", "Xa"]
+        );
+        let specs = s.ground_specs();
+        // Catalogue 1.3-cm SEFDs (stations/data/planobs/stations_catalog.inp): Ef 70, Pa 250,
+        // Ky 1288 Jy; Parkes' limit 30.5 deg is above the array's 10 deg, Effelsberg's 9 is not.
+        assert_eq!(specs[0].sefd_zenith_jy, 70.0);
+        assert_eq!(specs[1].sefd_zenith_jy, 250.0);
+        assert_eq!(specs[2].sefd_zenith_jy, 1288.0);
+        assert!((specs[0].elevation_limit_rad - 10f64.to_radians()).abs() < 1e-15);
+        assert!((specs[1].elevation_limit_rad - 30.5f64.to_radians()).abs() < 1e-15);
+        let xa = &specs[6];
+        assert_eq!(xa.sefd_zenith_jy, 900.0);
+        assert_eq!(xa.zenith_opacity, 0.1);
+        assert!((xa.elevation_limit_rad - 15f64.to_radians()).abs() < 1e-15);
+        assert_eq!(xa.troposphere_scale, 2.0);
+        let site = xa.site_at(61479.5).expect("site");
+        assert!((site.geodetic.latitude_rad.to_degrees() - 38.4).abs() < 1e-9);
+        assert!((site.geodetic.longitude_rad.to_degrees() - -79.8).abs() < 1e-9);
+        assert!((site.geodetic.height_m - 800.0).abs() < 1e-6);
+        // The array's one number: the geometric mean of the antennas' SEFDs.
+        let mean = specs.iter().map(|g| g.sefd_zenith_jy.ln()).sum::<f64>() / 7.0;
+        assert!((s.ground_sefd_zenith_jy - mean.exp()).abs() < 1e-9);
     }
 
     /// What the configuration accepts at the edges of its troposphere rules, the model
