@@ -368,3 +368,29 @@ fn bad_tle_and_oem_orbits_are_refused_by_key_and_line() {
     assert!(err.contains("missing.oem: cannot be read"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bad_tracking_antennas_are_refused_by_key() {
+    let err = refused(
+        "tracking",
+        "[[space]]\ntracking_stations = [\"USUDA_TS\", \"NOWHERE\", \"OWN1\"]\n\
+         [[space.tracking_antenna]]\ncode = \"OWN1\"\nlatitude = \"95 deg\"\n\
+         longitude = \"10 deg\"\nheight = \"100 m\"\n\
+         [[space.tracking_antenna]]\ncode = \"OWN2\"\nposition = [\"1 m\", \"2 m\", \"3 m\"]\n",
+        4,
+        &[
+            "space[0].tracking_stations[1]",
+            "space[0].tracking_antenna[0].latitude",
+            "space[0].tracking_antenna[1].code",
+            "space[0].tracking_antenna[1].position",
+        ],
+    );
+    assert!(
+        err.contains("unknown tracking station \"NOWHERE\""),
+        "{err}"
+    );
+    assert!(
+        err.contains("\"OWN2\" is not listed in tracking_stations"),
+        "{err}"
+    );
+}

@@ -285,3 +285,56 @@ fn each_satellite_has_its_own_orbit_determination_frame() {
         .to_string();
     assert!(err.contains("space[0].od_frame"), "{err}");
 }
+
+/// The data-link flag of the satellite (the last station) in each second of `text`'s run.
+fn tracking_flags(text: &str) -> Vec<bool> {
+    let (s, _) = load_text(text, "tracking.toml").expect("the tracking network configures");
+    let stations = pipeline::plan_stations(&s, &aris::interrupt::stop).unwrap();
+    let sat = stations.last().unwrap();
+    (0..s.duration_s)
+        .map(|t| {
+            sat.sample(t).los[0]
+                .flags
+                .contains(Flags::NO_TRACKING_STATION)
+        })
+        .collect()
+}
+
+#[test]
+fn a_tracking_antenna_given_by_position_or_from_the_catalogue_tracks_like_the_station_there() {
+    let network = stations::tracking::TrackingNetwork::vsop().unwrap();
+    let gb = network
+        .stations
+        .iter()
+        .find(|s| s.station.code == "USUDA_TS")
+        .unwrap();
+    let [x, y, z] = [
+        gb.station.itrf_m.x,
+        gb.station.itrf_m.y,
+        gb.station.itrf_m.z,
+    ];
+    let head = "[[space]]\n";
+    let vsop = tracking_flags(&format!("{head}tracking_stations = [\"USUDA_TS\"]\n"));
+    let own = tracking_flags(&format!(
+        "{head}tracking_stations = [\"MYUD\"]\n[[space.tracking_antenna]]\ncode = \"MYUD\"\n\
+         position = [\"{x} m\", \"{y} m\", \"{z} m\"]\n"
+    ));
+    // Usuda alone leaves the satellite untracked part of the time, not all of it.
+    let untracked = vsop.iter().filter(|&&f| f).count();
+    assert!(
+        untracked > 0 && untracked < vsop.len(),
+        "{untracked} of {} s",
+        vsop.len()
+    );
+    // The same place: the same seconds, to the bit.
+    assert_eq!(own, vsop);
+    // The catalogue's Usuda 64 m dish is a few hundred metres away: its rises and sets
+    // differ by seconds.
+    let catalogue = tracking_flags(&format!("{head}tracking_stations = [\"Ud\"]\n"));
+    let differ = catalogue.iter().zip(&vsop).filter(|(a, b)| a != b).count();
+    assert!(
+        differ * 200 < vsop.len(),
+        "{differ} of {} s differ",
+        vsop.len()
+    );
+}

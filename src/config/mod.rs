@@ -198,7 +198,8 @@ impl From<ConfigError> for ConfigErrors {
 
 /// Keys a layer may add although the default does not have them: the calibrator band of
 /// multi-frequency phase referencing (section 5.1), an orbiting antenna's orbit from a TLE or
-/// an ephemeris and the frame its orbit is determined in, the ground's named networks and the
+/// an ephemeris, the frame its orbit is determined in and its own tracking antennas, the
+/// ground's named networks and the
 /// user's own antennas (`[[ground.antenna]]`). They stay out of the default so that an
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
@@ -211,6 +212,13 @@ pub const OPTIONAL_KEYS: &[&str] = &[
     "space[].calibrator_sefd",
     "space[].orbit",
     "space[].od_frame",
+    "space[].tracking_antenna",
+    "space[].tracking_antenna[].code",
+    "space[].tracking_antenna[].name",
+    "space[].tracking_antenna[].position",
+    "space[].tracking_antenna[].latitude",
+    "space[].tracking_antenna[].longitude",
+    "space[].tracking_antenna[].height",
     "ground.network",
     "ground.antenna",
     "ground.antenna[].code",

@@ -228,6 +228,28 @@ pub struct RawSpace {
     /// The orbit from a TLE or an OEM ephemeris instead of the Keplerian keys (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orbit: Option<RawOrbit>,
+    /// Tracking antennas of the user's own, listed by code in `tracking_stations` (optional).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tracking_antenna: Vec<RawTrackingAntenna>,
+}
+
+/// One `[[space.tracking_antenna]]`: a tracking station of the user's own, by position.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTrackingAntenna {
+    pub code: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// ITRF X, Y, Z with units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec<String>>,
+    /// WGS84 geodetic latitude, east longitude and ellipsoidal height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latitude: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub longitude: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<String>,
 }
 
 /// `space[].orbit`: exactly one of its keys.

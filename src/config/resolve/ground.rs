@@ -316,7 +316,18 @@ fn antenna(
     use Dimension::*;
     let key = |k: &str| format!("ground.antenna[{i}].{k}");
     o.name = a.name.clone();
-    o.position = position(r, a, i, in_catalogue);
+    o.position = site_position(
+        r,
+        &key,
+        SiteKeys {
+            code: &a.code,
+            position: &a.position,
+            latitude: &a.latitude,
+            longitude: &a.longitude,
+            height: &a.height,
+        },
+        in_catalogue,
+    );
     let positive = |v: f64| v > 0.0;
     let sefd_at = |r: &mut Resolver, hz: f64, single: &Option<String>, single_key: &str| match (
         single,
@@ -444,18 +455,33 @@ fn band_sefd(
     best.map(|(_, s)| s)
 }
 
-/// The position of `[[ground.antenna]]` `i`: `position` (ITRF X, Y, Z) or `latitude`,
-/// `longitude` and `height` (WGS84), or none for a catalogue antenna (its catalogue position).
-fn position(
+/// The position keys of a site as written: `position` (ITRF X, Y, Z) or `latitude`,
+/// `longitude` and `height` (WGS84).
+pub(super) struct SiteKeys<'a> {
+    /// The antenna's code (named in messages).
+    pub code: &'a str,
+    /// ITRF X, Y, Z with units.
+    pub position: &'a Option<Vec<String>>,
+    /// WGS84 geodetic latitude.
+    pub latitude: &'a Option<String>,
+    /// WGS84 east longitude.
+    pub longitude: &'a Option<String>,
+    /// WGS84 ellipsoidal height.
+    pub height: &'a Option<String>,
+}
+
+/// The position of a site (`[[ground.antenna]]` or a tracking antenna, its keys under `key`):
+/// `position` (ITRF X, Y, Z) or `latitude`, `longitude` and `height` (WGS84), or none for a
+/// catalogue antenna (`in_catalogue`: its catalogue position).
+pub(super) fn site_position(
     r: &mut Resolver,
-    a: &RawAntenna,
-    i: usize,
+    key: &dyn Fn(&str) -> String,
+    a: SiteKeys,
     in_catalogue: bool,
 ) -> Option<SitePosition> {
     use Dimension::*;
-    let key = |k: &str| format!("ground.antenna[{i}].{k}");
-    let geodetic = [&a.latitude, &a.longitude, &a.height];
-    let xyz = match (&a.position, geodetic.iter().any(|v| v.is_some())) {
+    let geodetic = [a.latitude, a.longitude, a.height];
+    let xyz = match (a.position, geodetic.iter().any(|v| v.is_some())) {
         (Some(_), true) => {
             r.fail(
                 &key("position"),
@@ -481,7 +507,7 @@ fn position(
             [v[0], v[1], v[2]]
         }
         (None, true) => {
-            let (Some(lat), Some(lon), Some(h)) = (&a.latitude, &a.longitude, &a.height) else {
+            let (Some(lat), Some(lon), Some(h)) = (a.latitude, a.longitude, a.height) else {
                 r.fail(
                     &key("latitude"),
                     "give latitude, longitude and height together",

@@ -16,12 +16,18 @@
 use std::f64::consts::PI;
 
 use stations::array::{OrbitHeights, SpaceSpec};
+use stations::catalogue;
 use stations::ephemeris::SpaceOrbit;
 use stations::geometric_errors::OrbitFrame;
 use stations::oem::Oem;
 use stations::time::ObservingEpoch;
 use stations::tle::Tle;
-use stations::tracking::{BlockedSector, LinkAntennaMask, SpaceLink, TrackingNetwork};
+use stations::tracking::{
+    BlockedSector, LinkAntennaMask, SpaceLink, TrackingNetwork, TrackingStation,
+};
+use stations::vlba::GroundStation;
+
+use super::ground::{SiteKeys, site_position};
 
 use super::Resolver;
 use super::observation::Observation;
@@ -87,7 +93,7 @@ fn antenna(
         }
         Some(given) => orbit_source(r, given, key, observation),
     };
-    let link = space_link(r, sp, key);
+    let link = space_link(r, sp, key, observation);
     let sefd_jy = r.ranged(
         &key("sefd"),
         &sp.sefd,
@@ -264,7 +270,12 @@ fn orbit(r: &mut Resolver, sp: &RawSpace, key: &dyn Fn(&str) -> String) -> Orbit
 
 /// The data-link constraint of one orbiting antenna (section 4.1.5, conditions 2 and 3), or
 /// `None` with no tracking station listed (its other keys are checked either way).
-fn space_link(r: &mut Resolver, sp: &RawSpace, key: &dyn Fn(&str) -> String) -> Option<SpaceLink> {
+fn space_link(
+    r: &mut Resolver,
+    sp: &RawSpace,
+    key: &dyn Fn(&str) -> String,
+    observation: &Observation,
+) -> Option<SpaceLink> {
     let limits = tracking_elevation_limits(r, sp, key);
     let link_limit = r.ranged(
         &key("link_elevation_limit"),
@@ -299,10 +310,11 @@ fn space_link(r: &mut Resolver, sp: &RawSpace, key: &dyn Fn(&str) -> String) -> 
             "give [start, end] of the blocked sector, or [] for none",
         );
     }
+    unlisted_tracking_antennas(r, sp, key);
     if sp.tracking_stations.is_empty() {
         return None;
     }
-    let network = tracking_network(r, sp, key, &limits)?;
+    let network = tracking_network(r, sp, key, &limits, observation)?;
     let blocked = match azimuths.as_slice() {
         [a, b] if a.is_finite() && b.is_finite() && below.is_finite() => {
             match BlockedSector::from_deg(a.to_degrees(), b.to_degrees(), -90.0, below.to_degrees())
@@ -358,13 +370,16 @@ fn tracking_elevation_limits(
     limits
 }
 
-/// The listed tracking stations of the VSOP network, each with its elevation limit;
-/// `None` only if the network itself cannot be read.
+/// The listed tracking stations, each with its elevation limit: a code of the VSOP network,
+/// of one of `space[k].tracking_antenna` (the user's own, by position) or of the ground
+/// catalogue (its position at the observation's start); `None` only if the VSOP network itself
+/// cannot be read.
 fn tracking_network(
     r: &mut Resolver,
     sp: &RawSpace,
     key: &dyn Fn(&str) -> String,
     limits: &[f64],
+    observation: &Observation,
 ) -> Option<TrackingNetwork> {
     let network = match TrackingNetwork::vsop() {
         Ok(n) => n,
@@ -373,27 +388,110 @@ fn tracking_network(
             return None;
         }
     };
-    let known: Vec<String> = network
-        .stations
-        .iter()
-        .map(|s| s.station.code.clone())
-        .collect();
+    let own = own_tracking_antennas(r, sp, key);
+    // Catalogue positions move with the plates: taken at the start (0 if it was refused).
+    let mjd = ObservingEpoch::parse_utc(&observation.start_utc)
+        .ok()
+        .and_then(|e| e.utc(0.0).ok())
+        .map_or(0.0, |t| t.mjd());
     let mut chosen = Vec::new();
     for (k, code) in sp.tracking_stations.iter().enumerate() {
-        match network.stations.iter().find(|s| &s.station.code == code) {
-            Some(s) => {
-                let mut s = s.clone();
-                s.elevation_limit_rad = limits.get(k).or(limits.first()).copied().unwrap_or(0.0);
-                chosen.push(s);
+        let item = format!("{}[{k}]", key("tracking_stations"));
+        let found = match network.stations.iter().find(|s| &s.station.code == code) {
+            Some(s) => Ok(Some(s.station.clone())),
+            None => match own.iter().find(|(c, _)| c == code) {
+                Some((_, site)) => Ok(site.clone()),
+                None => catalogue_site(code, mjd),
+            },
+        };
+        let site = match found {
+            Ok(Some(site)) => site,
+            // An own antenna whose position was refused (reported by its own key).
+            Ok(None) => continue,
+            Err(message) => {
+                let known: Vec<&str> = network
+                    .stations
+                    .iter()
+                    .map(|s| s.station.code.as_str())
+                    .collect();
+                r.fail(
+                    &item,
+                    format!(
+                        "unknown tracking station \"{code}\" ({message}); known: {}, any antenna of the ground catalogue, or one of space[].tracking_antenna",
+                        known.join(", ")
+                    ),
+                );
+                continue;
             }
-            None => r.fail(
-                &format!("{}[{k}]", key("tracking_stations")),
-                format!(
-                    "unknown tracking station \"{code}\"; known: {}",
-                    known.join(", ")
-                ),
-            ),
-        }
+        };
+        chosen.push(TrackingStation {
+            station: site,
+            elevation_limit_rad: limits.get(k).or(limits.first()).copied().unwrap_or(0.0),
+        });
     }
     Some(TrackingNetwork { stations: chosen })
+}
+
+/// Every `space[k].tracking_antenna` must be listed in `tracking_stations` (which gives the
+/// order and the elevation limits): one that is not is refused by its code's key.
+fn unlisted_tracking_antennas(r: &mut Resolver, sp: &RawSpace, key: &dyn Fn(&str) -> String) {
+    for (i, t) in sp.tracking_antenna.iter().enumerate() {
+        if !sp.tracking_stations.contains(&t.code) {
+            r.fail(
+                &format!("{}[{i}].code", key("tracking_antenna")),
+                format!(
+                    "\"{}\" is not listed in tracking_stations (list it there, with its elevation limit)",
+                    t.code
+                ),
+            );
+        }
+    }
+}
+
+/// `space[k].tracking_antenna`: each code with its site (`None` where its position was
+/// refused, by its key).
+fn own_tracking_antennas(
+    r: &mut Resolver,
+    sp: &RawSpace,
+    key: &dyn Fn(&str) -> String,
+) -> Vec<(String, Option<GroundStation>)> {
+    sp.tracking_antenna
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let prefix = format!("{}[{i}]", key("tracking_antenna"));
+            let sub = |k: &str| format!("{prefix}.{k}");
+            let keys = SiteKeys {
+                code: &t.code,
+                position: &t.position,
+                latitude: &t.latitude,
+                longitude: &t.longitude,
+                height: &t.height,
+            };
+            let site = site_position(r, &sub, keys, false).and_then(|p| {
+                let name = t.name.as_deref().unwrap_or(&t.code);
+                match p.at_mjd(&t.code, name, 0.0) {
+                    Ok(g) => Some(g),
+                    Err(e) => {
+                        r.fail(&sub("position"), e.to_string());
+                        None
+                    }
+                }
+            });
+            (t.code.clone(), site)
+        })
+        .collect()
+}
+
+/// The ground catalogue's antenna `code` at UTC MJD `mjd`, or why there is none.
+fn catalogue_site(code: &str, mjd: f64) -> Result<Option<GroundStation>, String> {
+    match catalogue::station(code) {
+        Ok(Some(entry)) => entry
+            .position
+            .at_mjd(&entry.code, &entry.name, mjd)
+            .map(Some)
+            .map_err(|e| e.to_string()),
+        Ok(None) => Err("not a VSOP tracking station nor in the ground catalogue".to_string()),
+        Err(e) => Err(e.to_string()),
+    }
 }
