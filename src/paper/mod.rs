@@ -4,8 +4,9 @@
 //! differs, an explanation as it stands.
 //!
 //! The work is split into groups ([`GROUPS`]): table 3-1 and the radiometry of section 4.3
-//! (`analytic`), the synthesized beams of section 4.2.1 (`beams`), the screens of figures
-//! 4-1 and 4-4 (`screens`), and the sweeps of figures 4-9 to 4-16 (`sweeps`, through the
+//! (`analytic`), the orbit of table 4-2 and figure 4-5 (`orbit`), the synthesized beams of
+//! section 4.2.1 (`beams`), the screens of figures 4-1 and 4-4 (`screens`), table 5-1 and figure 5-1 (`calibrators`, the Monte Carlo of
+//! `aris calibrators`), and the sweeps of figures 4-9 to 4-16 (`sweeps`, through the
 //! sweep machinery of `crate::sweep`, whose `[[claim]]` tables quote the paper). Each
 //! finished group is kept as `items/<group>.json` in the output folder, so `--resume`
 //! skips it (and an unfinished sweep resumes where it stopped); [`render`] writes
@@ -13,6 +14,8 @@
 
 pub mod analytic;
 pub mod beams;
+pub mod calibrators;
+pub mod orbit;
 pub mod render;
 pub mod screens;
 pub mod sweeps;
@@ -94,7 +97,14 @@ pub struct Options {
 }
 
 /// The groups, in the order they run.
-pub const GROUPS: [&str; 4] = ["analytic", "beams", "screens", "sweeps"];
+pub const GROUPS: [&str; 6] = [
+    "analytic",
+    "orbit",
+    "beams",
+    "screens",
+    "calibrators",
+    "sweeps",
+];
 
 /// Where a finished group's items are kept.
 fn group_file(out: &Path, group: &str) -> PathBuf {
@@ -113,7 +123,7 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
     }
     std::fs::create_dir_all(opts.out.join("items"))
         .with_context(|| format!("creating {}", opts.out.display()))?;
-    let bar = progress_bar(opts.progress, sweeps::steps() + 3);
+    let bar = progress_bar(opts.progress, sweeps::steps() + GROUPS.len() as u64 - 1);
     let mut items = Vec::new();
     let mut timing = Vec::new();
     for group in GROUPS {
@@ -138,6 +148,12 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
                 bar.inc(1);
                 got
             }
+            "orbit" => {
+                bar.set_message("the orbit and its eclipses (table 4-2, figure 4-5)");
+                let got = orbit::items()?;
+                bar.inc(1);
+                got
+            }
             "beams" => {
                 bar.set_message("the synthesized beams at 8.4, 22, 43 GHz (five 15-h runs)");
                 let got = beams::items()?;
@@ -147,6 +163,12 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
             "screens" => {
                 bar.set_message("figures 4-1 and 4-4");
                 let got = screens::items(&opts.out)?;
+                bar.inc(1);
+                got
+            }
+            "calibrators" => {
+                bar.set_message("table 5-1 (the calibrator Monte Carlo) and figure 5-1");
+                let got = calibrators::items(&opts.out)?;
                 bar.inc(1);
                 got
             }
@@ -162,7 +184,7 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
     Ok(items)
 }
 
-/// The bar over the whole run: one step per analytic group, one per sweep.
+/// The bar over the whole run: one step per group but the sweeps, one per sweep.
 fn progress_bar(shown: bool, len: u64) -> ProgressBar {
     let bar = if shown {
         ProgressBar::new(len)
