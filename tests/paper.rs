@@ -100,6 +100,7 @@ fn the_quick_report_has_every_item_and_the_verdicts_that_must_hold() {
         "orbit/longest-baseline",
         "orbit/od-apogee-over-perigee",
         "fig4-5/eclipses",
+        "fig4-5/trajectory",
         "table-5-1/8.4",
         "table-5-1/22",
         "table-5-1/43",

@@ -1,9 +1,12 @@
 //! Section 4.2.1's synthesized beam: the default observation (15 h, VSOP-2 + VLBA) imaged
 //! with uniform weighting at 43 GHz, its size at 8.4 and 22 GHz relative to it, and, as
 //! evidence about the difference, the 43-GHz beam with robust weighting at R = 0 in AIPS's
-//! and in CASA's convention.
+//! and in CASA's convention. The 43-GHz run also draws figure 4-5 (its orbit projected on
+//! the (u, v) plane with the points in the Earth's shadow, and the OD displacement).
 
-use anyhow::{Result, anyhow};
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow};
 use imager::{Beam, Weighting};
 
 use super::{Item, Verdict, within};
@@ -12,8 +15,13 @@ use crate::config::Sources;
 const UAS: f64 = std::f64::consts::PI / 180.0 / 3600.0 / 1e6;
 
 /// The restoring beam of the standard observation under `presets`, imaged with
-/// `weighting` (None: the configuration's, uniform).
-fn beam(presets: &[&str], weighting: Option<Weighting>) -> Result<Beam> {
+/// `weighting` (None: the configuration's, uniform); with `orbit_png`, the run's figure 4-5
+/// is drawn there and the share of its orbit track in the Earth's shadow returned.
+fn beam(
+    presets: &[&str],
+    weighting: Option<Weighting>,
+    orbit_png: Option<&Path>,
+) -> Result<(Beam, Option<Shadow>)> {
     let presets: Vec<String> = presets.iter().map(|p| p.to_string()).collect();
     let (mut s, text) = crate::config::load(&Sources {
         presets: &presets,
@@ -25,7 +33,49 @@ fn beam(presets: &[&str], weighting: Option<Weighting>) -> Result<Beam> {
     }
     let planned = pipeline::plan(&s, &text, &crate::interrupt::stop)?;
     let r = pipeline::simulate_here(&s, planned.header, &planned.stations, true)?;
-    Ok(r.image.restoring_beam)
+    let shadow = match orbit_png {
+        Some(png) => {
+            crate::plots::orbit_projection(png, &s, &r)
+                .with_context(|| format!("writing {}", png.display()))?;
+            Some(Shadow {
+                points: r.orbit_tracks.len(),
+                in_shadow: r.orbit_tracks.iter().filter(|p| p.eclipse).count(),
+            })
+        }
+        None => None,
+    };
+    Ok((r.image.restoring_beam, shadow))
+}
+
+/// Figure 4-5's track: its points (one every 30 s) and those in the Earth's shadow.
+struct Shadow {
+    points: usize,
+    in_shadow: usize,
+}
+
+/// Figure 4-5 from the 43-GHz run: its trajectory has points in the Earth's shadow.
+fn trajectory(shadow: &Shadow) -> Item {
+    let ok = shadow.in_shadow > 0;
+    Item {
+        id: "fig4-5/trajectory".into(),
+        source: "figure 4-5".into(),
+        what: "the simulated trajectory projected on the (u, v) plane, points in the Earth's \
+               shadow marked, and the OD displacement (ODDA 4 cm)"
+            .into(),
+        paper: "\"Dots and crosses represent the trajectory out of and in the Earth shadow, \
+                respectively\": the trajectory has points in the shadow"
+            .into(),
+        ours: format!(
+            "{} of the {} track points (every 30 s) in the shadow ({:.1} %)",
+            shadow.in_shadow,
+            shadow.points,
+            100.0 * shadow.in_shadow as f64 / shadow.points.max(1) as f64
+        ),
+        tolerance: "at least one point in the shadow".into(),
+        verdict: Verdict::of(ok),
+        explanation: (!ok).then(|| "Not explained yet.".to_string()),
+        figures: vec!["fig4-5/orbit.png".into()],
+    }
 }
 
 /// The beam's linear size: the geometric mean of its axes.
@@ -42,23 +92,33 @@ fn show(b: &Beam) -> String {
     )
 }
 
-/// The three beam items: the 43-GHz beam, and the 8.4/43 and 22/43 size ratios.
-pub fn items() -> Result<Vec<Item>> {
+/// The beam items (the 43-GHz beam, the 8.4/43 and 22/43 size ratios, the robust beams)
+/// and figure 4-5's trajectory, drawn into `out/fig4-5`.
+pub fn items(out: &Path) -> Result<Vec<Item>> {
+    let dir = out.join("fig4-5");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let png = dir.join("orbit.png");
     let ((b43, b22), (b8, (aips, briggs))) = rayon::join(
-        || rayon::join(|| beam(&[], None), || beam(&["22ghz"], None)),
         || {
             rayon::join(
-                || beam(&["8ghz"], None),
+                || beam(&[], None, Some(&png)),
+                || beam(&["22ghz"], None, None),
+            )
+        },
+        || {
+            rayon::join(
+                || beam(&["8ghz"], None, None),
                 || {
                     rayon::join(
-                        || beam(&[], Some(Weighting::AipsRobust { robust: 0.0 })),
-                        || beam(&[], Some(Weighting::Briggs { robust: 0.0 })),
+                        || beam(&[], Some(Weighting::AipsRobust { robust: 0.0 }), None),
+                        || beam(&[], Some(Weighting::Briggs { robust: 0.0 }), None),
                     )
                 },
             )
         },
     );
-    let (b43, b22, b8, aips, briggs) = (b43?, b22?, b8?, aips?, briggs?);
+    let ((b43, shadow), (b22, _), (b8, _), (aips, _), (briggs, _)) =
+        (b43?, b22?, b8?, aips?, briggs?);
     let quote = "\"A typical beam size at 43 GHz with uniform weighting was 80 and 38 uas for \
                  the major and minor axes, respectively, with a position angle of 86 deg. At \
                  8.4 and 22 GHz the beam size increased by factors of 5.1 and 2.0\"";
@@ -125,5 +185,6 @@ pub fn items() -> Result<Vec<Item>> {
             figures: Vec::new(),
         });
     }
+    items.extend(shadow.as_ref().map(trajectory));
     Ok(items)
 }

@@ -5,7 +5,8 @@
 //!
 //! The work is split into groups ([`GROUPS`]): table 3-1 and the radiometry of section 4.3
 //! (`analytic`), the orbit of table 4-2 and figure 4-5 (`orbit`), the synthesized beams of
-//! section 4.2.1 (`beams`), the screens of figures 4-1 and 4-4 (`screens`), table 5-1 and figure 5-1 (`calibrators`, the Monte Carlo of
+//! section 4.2.1 and the plot of figure 4-5 (`beams`), the screens of figures 4-1 and 4-4
+//! (`screens`), table 5-1 and figure 5-1 (`calibrators`, the Monte Carlo of
 //! `aris calibrators`), and the sweeps of figures 4-9 to 4-16 (`sweeps`, through the
 //! sweep machinery of `crate::sweep`, whose `[[claim]]` tables quote the paper). Each
 //! finished group is kept as `items/<group>.json` in the output folder, so `--resume`
@@ -156,7 +157,7 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
             }
             "beams" => {
                 bar.set_message("the synthesized beams at 8.4, 22, 43 GHz (five 15-h runs)");
-                let got = beams::items()?;
+                let got = beams::items(&opts.out)?;
                 bar.inc(1);
                 got
             }
