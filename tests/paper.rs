@@ -33,7 +33,14 @@ fn paper(args: &[&str]) -> std::process::Output {
 /// above its equation, and the static ionosphere at every band, 1.7-1.8 x), the two SNRs,
 /// table 4-4, the beam's band ratios, the orbit of table 4-2 and figure 4-5; the 43-GHz
 /// beam differs (issue 19, item 1), and so does table 5-1 (item 6: our single-Gaussian
-/// extrapolation to 25,000 km gives 67 / 33 / 13.5 % against 86 / 43 / 20 %).
+/// extrapolation to 25,000 km gives 67 / 33 / 13.5 % against 86 / 43 / 20 %, and its 43-GHz
+/// gain from 50-mJy calibrators, 1.59 against 1.25). Figure 4-6's short-term RMS phase (33
+/// against 30 deg), figures 4-7 and 4-8, and section 5.1's multi-frequency (43/22 GHz works
+/// and 43/8.4 GHz does not under the dynamic ionosphere) and bigradient claims agree; with
+/// table 4-1's static ionosphere 43/22 GHz does not work in ours (the item says why).
+/// The odda-weighting sweep's two claims are the evidence of issue 19's item 2: with natural
+/// weighting the all-baseline coherence is insensitive to the ODDA, as the paper says; with
+/// uniform weighting it is not.
 fn expected_verdict(id: &str) -> Option<&'static str> {
     let differs = [
         "table-3-1/strp/22",
@@ -45,6 +52,9 @@ fn expected_verdict(id: &str) -> Option<&'static str> {
         "table-5-1/8.4",
         "table-5-1/22",
         "table-5-1/43",
+        "table-5-1/43-50mjy",
+        "section-5.1/mfpr-43-22-static",
+        "odda-weighting/claim-1",
     ];
     if differs.contains(&id) {
         return Some("differs");
@@ -58,6 +68,11 @@ fn expected_verdict(id: &str) -> Option<&'static str> {
         "beam/22-over-43",
         "orbit/",
         "fig4-5/",
+        "fig4-6/",
+        "fig4-7/",
+        "fig4-8/",
+        "section-5.1/",
+        "odda-weighting/claim-0",
     ];
     agrees.iter().any(|p| id.starts_with(p)).then_some("agrees")
 }
@@ -104,11 +119,26 @@ fn the_quick_report_has_every_item_and_the_verdicts_that_must_hold() {
         "table-5-1/8.4",
         "table-5-1/22",
         "table-5-1/43",
+        "table-5-1/43-50mjy",
+        "fig4-6/rms-phase",
+        "fig4-7/link-antenna",
+        "fig4-8/coverage",
+        "section-5.1/mfpr-43-22",
+        "section-5.1/mfpr-43-22-static",
+        "section-5.1/mfpr-43-8",
+        "section-5.1/bigradient-43",
     ] {
         assert!(ids.contains(&id), "{id} missing");
     }
     for sweep in [
-        "fig4-9", "fig4-11", "fig4-12", "fig4-13", "fig4-14", "fig4-15", "fig4-16",
+        "fig4-9",
+        "fig4-11",
+        "fig4-12",
+        "fig4-13",
+        "fig4-14",
+        "fig4-15",
+        "fig4-16",
+        "odda-weighting",
     ] {
         assert!(
             ids.iter()

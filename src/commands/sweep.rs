@@ -8,7 +8,7 @@ use super::{Failure, Outcome, input};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// A built-in sweep (fig4-9, fig4-10, fig4-11, fig4-12, fig4-13, fig4-14, fig4-15,
-    /// fig4-16; `aris sweep --list`).
+    /// fig4-16, odda-weighting; `aris sweep --list`).
     #[arg(long, value_name = "NAME", conflicts_with_all = ["config", "resume"])]
     pub preset: Option<String>,
     /// A sweep file (TOML): configuration keys and their values, position angles, seeds.
@@ -42,8 +42,13 @@ pub struct Args {
 pub fn run(a: Args) -> Outcome {
     use aris::sweep;
     if a.list {
+        let width = sweep::PRESETS
+            .iter()
+            .map(|(n, _, _)| n.len())
+            .max()
+            .unwrap_or(0);
         for (name, about, _) in sweep::PRESETS {
-            println!("{name:10} {about}");
+            println!("{name:width$} {about}");
         }
         return Ok(());
     }

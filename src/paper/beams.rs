@@ -138,7 +138,12 @@ pub fn items(out: &Path) -> Result<Vec<Item>> {
              and no ROBUST value gives both 80 x 38 uas and the band ratios. The difference lies \
              in what is imaged (which arcs of the orbit survive the tracking and link \
              constraints, the orbit as ARIS set it up), in AIPS's beam fit, or in the paper; \
-             the ratios below agree, so the uv coverage scales with frequency as the paper's."
+             the ratios below agree, so the uv coverage scales with frequency as the paper's. \
+             Our beam does not depend on the grid (uniform weighting at 256, 1024 and 2048 \
+             pixels: 42.2 x 23.9, 43.1 x 23.2, 43.5 x 23.6 uas), so another image size in \
+             AIPS does not explain it. The lean on the space baselines it shows is what makes \
+             our all-baseline coherence depend on the ODDA where the paper's does not (the \
+             odda-weighting items): the paper's images weighted the ground baselines more."
                 .to_string()
         }),
         figures: Vec::new(),

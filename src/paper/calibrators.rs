@@ -37,9 +37,16 @@ pub fn items(out: &Path) -> Result<Vec<Item>> {
         options: catalogues::ReadOptions::default(),
     })
     .context("reading the built-in calibrator catalogue")?;
-    let rows: Vec<_> = calibrators_cmd::TABLE_5_1
+    // Table 5-1's three rows, then section 5.1's 43-GHz variant with 50-mJy calibrators.
+    let (hz43, _, sep43, _) = calibrators_cmd::TABLE_5_1[2];
+    let queries: Vec<(f64, f64, f64)> = calibrators_cmd::TABLE_5_1
         .iter()
-        .map(|&(hz, flux, sep_deg, _)| {
+        .map(|&(hz, flux, sep_deg, _)| (hz, flux, sep_deg))
+        .chain([(hz43, FAINT_43_JY, sep43)])
+        .collect();
+    let mut rows: Vec<_> = queries
+        .iter()
+        .map(|&(hz, flux, sep_deg)| {
             let q = ProbabilityQuery {
                 band: Band {
                     frequency_hz: hz,
@@ -55,11 +62,13 @@ pub fn items(out: &Path) -> Result<Vec<Item>> {
             calibrators_cmd::probability(&cat, &q, false)
         })
         .collect();
+    let faint = rows.pop().context("the 50-mJy query")?;
     let dir = out.join("fig5-1");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let png = dir.join("sky_map.png");
     crate::sky_plots::sky_map(&png, &rows).with_context(|| format!("writing {}", png.display()))?;
-    let items = rows
+    let faint_item = fainter_calibrators(&faint, &rows[2]);
+    let mut items: Vec<Item> = rows
         .iter()
         .zip(calibrators_cmd::TABLE_5_1)
         .map(|(r, (hz, flux, sep_deg, paper))| {
@@ -94,5 +103,51 @@ pub fn items(out: &Path) -> Result<Vec<Item>> {
             }
         })
         .collect();
+    items.push(faint_item);
     Ok(items)
+}
+
+/// Section 5.1's 43-GHz variant: the minimum calibrator flux lowered to 50 mJy.
+const FAINT_43_JY: f64 = 0.050;
+
+/// Section 5.1: with 50-mJy calibrators at 43 GHz "the probability was improved from 20 % to
+/// 25 %", a factor 1.25; ours beside our 100-mJy row. The factor is compared, since our
+/// absolute probabilities are lower at every band (the table 5-1 items).
+fn fainter_calibrators(
+    faint: &calibrators_cmd::ProbabilityReport,
+    standard: &calibrators_cmd::ProbabilityReport,
+) -> Item {
+    let (p50, p100) = (
+        100.0 * faint.result.probability,
+        100.0 * standard.result.probability,
+    );
+    let factor = p50 / p100;
+    let ok = within(factor, 1.25, 0.1);
+    Item {
+        id: "table-5-1/43-50mjy".into(),
+        source: "section 5.1".into(),
+        what: "43 GHz: the probability of table 5-1 with the minimum calibrator flux lowered \
+               from 100 to 50 mJy"
+            .into(),
+        paper: "\"We conducted another Monte Carlo simulation at 43 GHz with the minimum \
+                calibrator flux density of 50 mJy and found that the probability was improved \
+                from 20% to 25%\": a factor 1.25"
+            .into(),
+        ours: format!(
+            "{p100:.1} % -> {p50:.1} % (+- {:.2}), a factor {factor:.2}",
+            100.0 * faint.result.sigma
+        ),
+        tolerance: "the factor within 0.1".into(),
+        verdict: Verdict::of(ok),
+        explanation: (!ok).then(|| {
+            format!(
+                "Lowering the limit gains more here for the reason our absolute probabilities \
+                 are lower: stretching each source's single Gaussian to 25,000 km moves many \
+                 sources from above 100 mJy into 50-100 mJy, so the counts between the two \
+                 limits are richer than in the paper's fits, which kept compact cores bright. \
+                 {EXPLANATION}"
+            )
+        }),
+        figures: Vec::new(),
+    }
 }

@@ -5,7 +5,8 @@
 //!
 //! The work is split into groups ([`GROUPS`]): table 3-1 and the radiometry of section 4.3
 //! (`analytic`), the orbit of table 4-2 and figure 4-5 (`orbit`), the synthesized beams of
-//! section 4.2.1 and the plot of figure 4-5 (`beams`), the screens of figures 4-1 and 4-4
+//! section 4.2.1 and the plot of figure 4-5 (`beams`), the single runs of figures 4-6 to 4-8
+//! and of section 5.1's multi-frequency and bigradient referencing (`demos`), the screens of figures 4-1 and 4-4
 //! (`screens`), table 5-1 and figure 5-1 (`calibrators`, the Monte Carlo of
 //! `aris calibrators`), and the sweeps of figures 4-9 to 4-16 (`sweeps`, through the
 //! sweep machinery of `crate::sweep`, whose `[[claim]]` tables quote the paper). Each
@@ -16,6 +17,7 @@
 pub mod analytic;
 pub mod beams;
 pub mod calibrators;
+pub mod demos;
 pub mod orbit;
 pub mod render;
 pub mod screens;
@@ -98,10 +100,11 @@ pub struct Options {
 }
 
 /// The groups, in the order they run.
-pub const GROUPS: [&str; 6] = [
+pub const GROUPS: [&str; 7] = [
     "analytic",
     "orbit",
     "beams",
+    "demos",
     "screens",
     "calibrators",
     "sweeps",
@@ -158,6 +161,14 @@ pub fn run(opts: &Options) -> Result<Vec<Item>> {
             "beams" => {
                 bar.set_message("the synthesized beams at 8.4, 22, 43 GHz (five 15-h runs)");
                 let got = beams::items(&opts.out)?;
+                bar.inc(1);
+                got
+            }
+            "demos" => {
+                bar.set_message(
+                    "figures 4-6 to 4-8, multi-frequency and bigradient referencing (eight runs)",
+                );
+                let got = demos::items(&opts.out)?;
                 bar.inc(1);
                 got
             }

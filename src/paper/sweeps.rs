@@ -12,9 +12,20 @@ use super::{Item, Verdict};
 use crate::sweep::{self, report};
 
 /// The sweeps run, in order (fig4-10 is fig4-9's grid, drawn as its offset plot).
-pub const SWEEPS: [&str; 7] = [
-    "fig4-9", "fig4-11", "fig4-12", "fig4-13", "fig4-14", "fig4-15", "fig4-16",
+pub const SWEEPS: [&str; 8] = [
+    "fig4-9",
+    "fig4-11",
+    "fig4-12",
+    "fig4-13",
+    "fig4-14",
+    "fig4-15",
+    "fig4-16",
+    "odda-weighting",
 ];
+
+/// Sweeps that keep the paper's 15-h observation under `--quick` (2 angles only): the
+/// orbit error's effect needs the orbit, and 20 min of it show nothing.
+const FULL_LENGTH_UNDER_QUICK: [&str; 1] = ["odda-weighting"];
 
 /// Position angles of a full run (the paper's 16) and of `--quick`.
 pub const ANGLES: (i64, i64) = (16, 2);
@@ -54,7 +65,7 @@ fn sweep_text(name: &str, quick: bool) -> Result<String> {
     head.insert("position_angles".into(), toml::Value::Integer(angles));
     let duration = quick_duration(&head);
     table.insert("sweep".into(), toml::Value::Table(head));
-    if quick {
+    if quick && !FULL_LENGTH_UNDER_QUICK.contains(&name) {
         let mut config = section(&mut table, "config")?;
         let mut observation = section(&mut config, "observation")?;
         observation.insert("duration".into(), toml::Value::String(duration.into()));
@@ -69,10 +80,19 @@ fn known(name: &str, kind: &str) -> Option<&'static str> {
     match (name, kind) {
         ("fig4-9", "max-separation") => Some(
             "Where the allowable separation misses the paper's range over the ODDA axis: our \
-             all-baseline coherence is not insensitive to the ODDA (at 32 cm the allowable \
-             separation is about half that at 2 cm). Uniform weighting gives the long space \
-             baselines much of the weight; the paper's larger beam (80 x 38 against our \
-             42 x 24 uas) suggests its images leaned on the ground baselines more. Open.",
+             all-baseline coherence with uniform weighting is not insensitive to the ODDA (at \
+             32 cm the allowable separation is about half that at 2 cm). The odda-weighting \
+             sweep shows why: with natural weighting the same simulations are insensitive to \
+             the ODDA, as the paper found and explained (\"only ten space baselines among \
+             55\"); uniform weighting gives the long space baselines, alone in their (u, v) \
+             cells, much of the weight. The paper's images leaned on the ground baselines more \
+             than ours, as its larger beam (80 x 38 against our 42 x 24 uas) also says.",
+        ),
+        ("odda-weighting", "odda-insensitive") => Some(
+            "Uniform weighting, as our figure 4-9 runs image: each space baseline's \
+             visibilities fill (u, v) cells no ground baseline reaches, so they carry much of \
+             the image and their orbit error with them. The natural-weighting claim of this \
+             sweep, on the same simulations, agrees: the weighting is the difference.",
         ),
         ("fig4-13", "odda-insensitive") => Some(
             "Space baselines only: the loss changes by up to 16 points below 10 cm where the \
@@ -93,6 +113,7 @@ fn known(name: &str, kind: &str) -> Option<&'static str> {
 fn figure_of(name: &str) -> String {
     match name {
         "fig4-9" => "figures 4-9, 4-10".into(),
+        "odda-weighting" => "figure 4-9, section 4.2.2".into(),
         other => format!("figure {}", other.trim_start_matches("fig")),
     }
 }
@@ -135,7 +156,7 @@ fn one(out: &Path, name: &str, quick: bool) -> Result<Vec<Item>> {
         "{} position angles, {} simulations{}",
         r.position_angles_deg.len(),
         r.n_simulations,
-        if quick {
+        if quick && !FULL_LENGTH_UNDER_QUICK.contains(&name) {
             let duration = grid
                 .spec
                 .config

@@ -80,6 +80,11 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         "figure 4-16: as fig4-15 imaging only the space baselines",
         include_str!("presets/fig4-16.toml"),
     ),
+    (
+        "odda-weighting",
+        "figure 4-9's ODDA question: the all-baseline coherence against the ODDA, uniform and natural weighting (8.4 GHz)",
+        include_str!("presets/odda-weighting.toml"),
+    ),
 ];
 
 /// The text of a built-in sweep.

@@ -266,15 +266,21 @@ fn odda_insensitive(
     };
     let below = spread(&|p| p.values[a] <= at);
     let all = spread(&|_| true);
-    (
+    let ours = if at.is_finite() {
         format!(
             "largest change of the loss with {} up to {at}: {:.1} points; over the whole range: {:.1} points",
             r.axes[a].name,
             below * 100.0,
             all * 100.0
-        ),
-        if below <= high { "agrees" } else { "differs" },
-    )
+        )
+    } else {
+        format!(
+            "largest change of the loss with {} over its range: {:.1} points",
+            r.axes[a].name,
+            all * 100.0
+        )
+    };
+    (ours, if below <= high { "agrees" } else { "differs" })
 }
 
 /// "xi-range" (the fitted xi within `low`-`high`, to 0.1) and "thermal-loss" (the loss
