@@ -95,15 +95,20 @@ fn known(name: &str, kind: &str) -> Option<&'static str> {
              sweep, on the same simulations, agrees: the weighting is the difference.",
         ),
         ("fig4-13", "odda-insensitive") => Some(
-            "Space baselines only: the loss changes by up to 16 points below 10 cm where the \
-             paper says almost insensitive. A possible cause, not checked: the orbit error \
-             (eq 3-15) reaches every space baseline in full, with no ground baselines to \
-             dilute it. Open.",
+            "Space baselines only, where the paper says almost insensitive below 10 cm. \
+             Measured at 15 h and 2 angles (8.4 / 22 / 43 GHz, 0.5 / 2 / 8 deg), the change \
+             from 2 to 8 cm is -7.7 to +9.2 points with both signs, no trend with the ODDA, \
+             and of the size of the spread between the two position angles (up to 12 \
+             points): at 2 angles this claim is decided by the position-angle sampling; the \
+             16-angle mean has sqrt(8) less of that noise. Open until the full run.",
         ),
         ("fig4-16", "xi-range") => Some(
             "xi from the saturation fit Q0 (1 - exp(-xi SNR_c)) of our coherence against SNR_c \
-             falls outside the paper's 1.1-1.4 (0.75-1.16 at 2 angles before this report). Not \
-             explained yet. Open.",
+             falls outside the paper's 1.1-1.4 (0.75-1.16 at 15 h and 2 angles; at --quick's \
+             1 h the fits are not constrained). The paper's own next sentence, a thermal loss \
+             \"kept below 2-4 % for an SNR_c of 4\", means xi of at least 0.80-0.98 in the same \
+             fit, which ours meets at most points; the paper's 1.1-1.4 would put that loss at \
+             0.4-1.2 %. Not explained yet. Open.",
         ),
         _ => None,
     }
