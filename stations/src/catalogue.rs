@@ -263,24 +263,42 @@ fn sched_entry(pairs: &[(String, String)]) -> Option<PositionEntry> {
     })
 }
 
+/// The key = value pairs of every block of a SCHED catalogue file.
+type SchedFile = Vec<Vec<(String, String)>>;
+
+fn sched_file(text: &str) -> SchedFile {
+    sched_blocks(text).iter().map(|b| sched_pairs(b)).collect()
+}
+
+/// SCHED's `locations.dat`, parsed once (the catalogue reads it once per antenna).
+fn locations_dat() -> &'static SchedFile {
+    static FILE: OnceLock<SchedFile> = OnceLock::new();
+    FILE.get_or_init(|| sched_file(LOCATIONS_DAT))
+}
+
+/// SCHED's `stations.dat`, parsed once.
+fn stations_dat() -> &'static SchedFile {
+    static FILE: OnceLock<SchedFile> = OnceLock::new();
+    FILE.get_or_init(|| sched_file(STATIONS_DAT))
+}
+
 /// Every entry of SCHED's `locations.dat` with this DBNAME, in file order.
 #[must_use]
 pub fn locations_dat_entries(dbname: &str) -> Vec<PositionEntry> {
-    sched_blocks(LOCATIONS_DAT)
+    locations_dat()
         .iter()
-        .map(|b| sched_pairs(b))
         .filter(|p| text(p, "DBNAME") == Some(dbname))
-        .filter_map(|p| sched_entry(&p))
+        .filter_map(|p| sched_entry(p))
         .collect()
 }
 
 /// The key = value pairs of SCHED's `stations.dat` block of this STATION.
 #[must_use]
 pub fn stations_dat_block(station: &str) -> Option<Vec<(String, String)>> {
-    sched_blocks(STATIONS_DAT)
+    stations_dat()
         .iter()
-        .map(|b| sched_pairs(b))
         .find(|p| text(p, "STATION") == Some(station))
+        .cloned()
 }
 
 /// The `key = value` lines of the planner's section `[name]`, keys in lower case.
