@@ -688,24 +688,27 @@ impl ArrayPlan {
         plan: &PiercePlan,
     ) -> Result<GroundScreens, ArrayError> {
         let cfg = &self.cfg;
-        let troposphere = match (&cfg.troposphere, &self.spectrum) {
-            (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
-                TroposphereScreen::zenith_paths_at_plan(
-                    p,
-                    spectrum,
-                    plan,
-                    derive_seed(cfg.seed, component::TROPOSPHERE_SCREEN, &[index as u64]),
-                )
-                .map_err(|source| ArrayError::Troposphere {
-                    code: spec.code.clone(),
-                    source,
-                })?,
-            ),
-            _ => None,
-        };
-        let ionosphere = match (&cfg.ionosphere, &self.iono_spectrum) {
-            (Some(p), Some(spectrum)) if !plan.is_empty() => Some(
-                IonosphereScreen::tec_at_plan(
+        // The two screens have their own seeds: drawn side by side on the current rayon pool
+        // (or one after the other on one thread), they give the same bits either way.
+        let (troposphere, ionosphere) = rayon::join(
+            || match (&cfg.troposphere, &self.spectrum) {
+                (Some(p), Some(spectrum)) if !plan.is_empty() => {
+                    TroposphereScreen::zenith_paths_at_plan(
+                        p,
+                        spectrum,
+                        plan,
+                        derive_seed(cfg.seed, component::TROPOSPHERE_SCREEN, &[index as u64]),
+                    )
+                    .map(Some)
+                    .map_err(|source| ArrayError::Troposphere {
+                        code: spec.code.clone(),
+                        source,
+                    })
+                }
+                _ => Ok(None),
+            },
+            || match (&cfg.ionosphere, &self.iono_spectrum) {
+                (Some(p), Some(spectrum)) if !plan.is_empty() => IonosphereScreen::tec_at_plan(
                     p,
                     spectrum,
                     plan,
@@ -713,13 +716,15 @@ impl ArrayPlan {
                     LocalClock::new(self.epoch.instant(0.0), site.geodetic.longitude_rad),
                     derive_seed(cfg.seed, component::IONOSPHERE, &[index as u64]),
                 )
+                .map(Some)
                 .map_err(|source| ArrayError::Ionosphere {
                     code: spec.code.clone(),
                     source,
-                })?,
-            ),
-            _ => None,
-        };
+                }),
+                _ => Ok(None),
+            },
+        );
+        let (troposphere, ionosphere) = (troposphere?, ionosphere?);
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(
             cfg.seed,
             component::TROPOSPHERE_STATIC,
