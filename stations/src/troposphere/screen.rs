@@ -807,6 +807,10 @@ impl FftWork {
     ) {
         /// Rows transformed along x per block.
         const BLOCK: usize = 8;
+        /// Values gathered at most per group of rows (512 kB, what a core's L2 cache holds).
+        const GATHER_VALUES: usize = 1 << 16;
+        /// Columns copied together (eight values: a 64-byte cache line of a row).
+        const TILE: usize = 8;
         let qy = ny / 2 + 1;
         let len = nx * ny;
         self.a.resize(len, Complex::new(0.0, 0.0));
@@ -828,28 +832,30 @@ impl FftWork {
         }
         let scratch = &mut self.scratch[..need_scratch];
         fft_y.process_with_scratch(a, scratch);
-        self.b.resize(BLOCK * nx, Complex::new(0.0, 0.0));
-        let mut rows = (0..ny).filter(|&iy| need(iy));
-        let mut block = [0usize; BLOCK];
-        loop {
-            let mut nb = 0;
-            for (slot, iy) in block.iter_mut().zip(rows.by_ref()) {
-                *slot = iy;
-                nb += 1;
-            }
-            if nb == 0 {
-                break;
-            }
-            let block = &block[..nb];
-            let b = &mut self.b[..nb * nx];
-            for (ix, col) in a.chunks_exact(ny).enumerate() {
-                for (r, &iy) in block.iter().enumerate() {
-                    b[r * nx + ix] = col[iy];
+        // The needed rows are gathered into `b` a group at a time, reading `a` (columns along
+        // y, larger than the cache) once per group in tiles of `TILE` adjacent columns (one
+        // contiguous stretch of `a`, one cache line of each gathered row), then transformed
+        // along x `BLOCK` rows at a time as before.
+        let rows: Vec<usize> = (0..ny).filter(|&iy| need(iy)).collect();
+        let per_group = (GATHER_VALUES / nx / BLOCK).max(1) * BLOCK;
+        self.b
+            .resize(per_group.min(rows.len()) * nx, Complex::new(0.0, 0.0));
+        for group in rows.chunks(per_group) {
+            let b = &mut self.b[..group.len() * nx];
+            for (t, tile) in a.chunks(TILE * ny).enumerate() {
+                let width = tile.len() / ny;
+                for (r, &iy) in group.iter().enumerate() {
+                    let dst = &mut b[r * nx + t * TILE..][..width];
+                    for (c, d) in dst.iter_mut().enumerate() {
+                        *d = tile[c * ny + iy];
+                    }
                 }
             }
-            fft_x.process_with_scratch(b, scratch);
-            for (r, &iy) in b.chunks_exact(nx).zip(block) {
-                row(iy, r);
+            for (block, chunk) in group.chunks(BLOCK).zip(b.chunks_mut(BLOCK * nx)) {
+                fft_x.process_with_scratch(chunk, scratch);
+                for (r, &iy) in chunk.chunks_exact(nx).zip(block) {
+                    row(iy, r);
+                }
             }
         }
     }
