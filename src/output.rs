@@ -497,6 +497,19 @@ pub fn write_results(dir: &Path, s: &Settings, r: &RunResult) -> Result<()> {
     Ok(())
 }
 
+/// The MultiView path of a run with `[multiview]` on: `multiview.json` and
+/// `multiview_gradients.png` into `dir`; returns the summary's lines.
+pub fn write_multiview(dir: &Path, s: &Settings) -> Result<String> {
+    let mv = pipeline::multiview::simulate_multiview(s).context("the MultiView path failed")?;
+    let path = dir.join("multiview_gradients.png");
+    plots::multiview_gradients(&path, s, &mv)
+        .with_context(|| format!("writing {}", path.display()))?;
+    let path = dir.join("multiview.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&mv)?)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(report::multiview_text(&mv))
+}
+
 /// Write summary.json and the plots, then move them into place.
 pub fn write(out: &Path, s: &Settings, r: &RunResult) -> Result<()> {
     let staging = Staging::begin(out)?;

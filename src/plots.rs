@@ -474,3 +474,79 @@ where
         .map_err(plot_err)?;
     Ok(())
 }
+
+/// The MultiView planes over time: per antenna (or baseline) the fitted east and north phase
+/// gradients, degrees of phase per degree of sky offset.
+pub fn multiview_gradients(
+    path: &Path,
+    s: &Settings,
+    mv: &pipeline::multiview::MultiViewRun,
+) -> Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let title = format!(
+        "MultiView at {:.2} GHz: fitted phase gradients per {} over time",
+        s.sky_frequency_hz / 1e9,
+        match s.multiview.as_ref().map(|m| m.solution) {
+            Some(pipeline::settings::MultiViewSolution::Baseline) => "baseline",
+            _ => "antenna, against the reference antenna",
+        }
+    );
+    let areas = root
+        .titled(&title, ("sans-serif", 22))
+        .map_err(plot_err)?
+        .split_evenly((2, 1));
+    let end_h = f64::from(s.duration_s) / 3600.0;
+    let all = mv.gradients.iter().flat_map(|g| g.points.iter());
+    let limit = all
+        .flat_map(|&(_, e, n)| [e.abs(), n.abs()])
+        .fold(1e-3, f64::max)
+        * 1.05;
+    for (k, area) in areas.iter().enumerate() {
+        let caption = if k == 0 {
+            "east gradient"
+        } else {
+            "north gradient"
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..end_h, -limit..limit)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time since start (h)")
+            .y_desc("deg of phase per deg")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(plot_err)?;
+        for (i, g) in mv.gradients.iter().enumerate() {
+            let colour = Palette99::pick(i).to_rgba();
+            let points = g
+                .points
+                .iter()
+                .map(|&(t, e, n)| (t / 3600.0, if k == 0 { e } else { n }));
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(g.name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2))
+                });
+        }
+        if k == 0 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 13))
+                .draw()
+                .map_err(plot_err)?;
+        }
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
+}

@@ -448,3 +448,51 @@ fn image_text(out: &mut String, s: &Settings, r: &RunResult, sum: &Summary) {
         );
     }
 }
+
+/// The MultiView path's lines of the summary: MultiView beside ordinary phase referencing to
+/// the nearest calibrator, on the same lines of sight, and what could not be connected.
+pub fn multiview_text(mv: &pipeline::multiview::MultiViewRun) -> String {
+    const UAS: f64 = 180.0 / std::f64::consts::PI * 3600.0 * 1e6;
+    let mut out = String::new();
+    let t = &mv.time;
+    let _ = writeln!(
+        out,
+        "MultiView (lines of sight, no thermal noise): {} s on the target, {:?} s on the calibrators, {} s slewing",
+        t.target_s, t.calibrator_s, t.slewing_s
+    );
+    for (k, e) in mv.position_errors_rad.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  c{} a priori position error ({:+.1}, {:+.1}) uas, plane weight {:.3}",
+            k + 1,
+            e.0 * UAS,
+            e.1 * UAS,
+            mv.weights[k]
+        );
+    }
+    for (name, f) in [
+        ("MultiView", &mv.multiview),
+        (
+            &*format!("nearest (c{})", mv.nearest_calibrator + 1),
+            &mv.nearest,
+        ),
+    ] {
+        let off = (f.offset_rad.0 - f.predicted_rad.0).hypot(f.offset_rad.1 - f.predicted_rad.1);
+        let _ = writeln!(
+            out,
+            "  {name:<14} coherence {:.3}, residual {:.1} deg RMS, offset ({:+.1}, {:+.1}) uas, {:.1} uas from the predicted ({:+.1}, {:+.1}), {} baseline-seconds",
+            f.coherence,
+            f.residual_rms_rad.to_degrees(),
+            f.offset_rad.0 * UAS,
+            f.offset_rad.1 * UAS,
+            off * UAS,
+            f.predicted_rad.0 * UAS,
+            f.predicted_rad.1 * UAS,
+            f.corrected
+        );
+    }
+    for (why, n) in &mv.unconnected {
+        let _ = writeln!(out, "  not corrected, {n} target seconds: {why}");
+    }
+    out
+}

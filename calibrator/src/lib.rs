@@ -54,6 +54,7 @@
 #![deny(missing_docs)]
 
 pub mod bigradient;
+pub mod multiview;
 
 use std::collections::BTreeMap;
 use std::f64::consts::{PI, TAU};
@@ -157,7 +158,7 @@ pub struct Calibrator {
 }
 
 /// Phase in (-pi, pi].
-fn wrap(phi: f64) -> f64 {
+pub(crate) fn wrap(phi: f64) -> f64 {
     let w = phi - TAU * (phi / TAU).round();
     if w <= -PI { w + TAU } else { w }
 }

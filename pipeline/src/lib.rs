@@ -26,6 +26,7 @@
 
 pub mod astrometry;
 pub mod direct;
+pub mod multiview;
 pub mod plan;
 pub mod results;
 pub mod settings;

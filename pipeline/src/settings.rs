@@ -121,6 +121,59 @@ pub struct Settings {
     pub imaging: ImagingSettings,
     /// Bigradient phase referencing (section 5.1), or `None` for ordinary phase referencing.
     pub bigradient: Option<BigradientSettings>,
+    /// MultiView (Rioja et al. 2017), or `None` (the default).
+    pub multiview: Option<MultiViewSettings>,
+}
+
+/// MultiView (Rioja et al. 2017, AJ 153, 105): three or more calibrators around the target
+/// observed in turn, a plane fitted to their phases per antenna (or per baseline) and
+/// interpolated to the target (`calibrator::multiview`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MultiViewSettings {
+    /// The calibrators, in the order of the configuration (`c1`, `c2`, ...).
+    pub calibrators: Vec<MultiViewCalibrator>,
+    /// The observing cycle, slews timed by the slew model.
+    pub cycle: recordings::multiview::MultiViewCycle,
+    /// What the plane is fitted to.
+    pub solution: MultiViewSolution,
+    /// Longest time between two connected scans of one calibrator, s.
+    pub max_gap_s: f64,
+    /// Largest departure from a track's predicted phase that is still connected, rad.
+    pub max_jump_rad: f64,
+    /// Per-axis standard deviation of each calibrator's a priori position error, rad.
+    pub position_error_sigma_rad: f64,
+}
+
+/// One MultiView calibrator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MultiViewCalibrator {
+    /// The source (a point source at its phase centre).
+    pub source: SourceSettings,
+    /// Its angular distance from the target, rad.
+    pub separation_rad: f64,
+    /// Its position angle seen from the target, east of north, rad.
+    pub position_angle_rad: f64,
+}
+
+impl MultiViewCalibrator {
+    /// Its offset (east, north) from the target in the target's tangent plane, direction
+    /// cosines (sin rho sin theta, sin rho cos theta).
+    pub fn offset_rad(&self) -> (f64, f64) {
+        let s = self.separation_rad.sin();
+        (
+            s * self.position_angle_rad.sin(),
+            s * self.position_angle_rad.cos(),
+        )
+    }
+}
+
+/// What the MultiView plane is fitted to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MultiViewSolution {
+    /// Per antenna, its phases against the reference antenna (MultiView proper).
+    Antenna,
+    /// Per baseline.
+    Baseline,
 }
 
 /// What one ground antenna has of its own over the array-wide `[ground]` values: its

@@ -240,7 +240,7 @@ impl CalibratorStage {
 }
 
 /// Wrap a phase into (-pi, pi].
-fn wrap(phi: f64) -> f64 {
+pub(crate) fn wrap(phi: f64) -> f64 {
     phi.sin().atan2(phi.cos())
 }
 

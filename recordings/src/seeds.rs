@@ -21,6 +21,8 @@ pub mod component {
     pub const IONOSPHERE: u64 = 7;
     /// The per-pass position error of the secondary calibrator (bigradient runs).
     pub const SECONDARY_POSITION: u64 = 8;
+    /// The per-pass position error of one MultiView calibrator (index: its place in the list).
+    pub const MULTIVIEW_POSITION: u64 = 9;
 }
 
 /// SplitMix64 finaliser (Steele, Lea & Flood 2014): a bijective 64-bit mixer.

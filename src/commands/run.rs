@@ -52,6 +52,11 @@ pub fn run(a: Args) -> Outcome {
     };
     fits(aris::memory::check(&settings, work))?;
     output::check_available(&a.out).map_err(Failure::Input)?;
+    if a.live && settings.multiview.is_some() {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "multiview.enabled: the MultiView path runs in one process; --live does not carry it"
+        )));
+    }
     let summary = if a.live {
         live::run_live(
             &settings,
@@ -123,7 +128,11 @@ fn run_in_process(
     let result = result.context("the simulation failed")?;
     output::write_results_with(staging.dir(), settings, &result, export)
         .context("writing the results failed")?;
+    let mut text = report::summary_text(settings, &result);
+    if settings.multiview.is_some() {
+        text += &output::write_multiview(staging.dir(), settings)?;
+    }
     aris::interrupt::check()?;
     staging.commit()?;
-    Ok(report::summary_text(settings, &result))
+    Ok(text)
 }

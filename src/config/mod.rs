@@ -73,6 +73,11 @@ pub const PRESETS: &[(&str, &str, &str)] = &[
         "a RadioAstron-like highly elliptical orbit (perigee 10,000 km, apogee 330,000 km) at 22 GHz",
         include_str!("presets/radioastron.toml"),
     ),
+    (
+        "multiview-vlba-1.6ghz",
+        "MultiView at 1.6 GHz on the VLBA, a 1.2-1.8 deg calibrator triangle, the per-pass VTEC error",
+        include_str!("presets/multiview-vlba-1.6ghz.toml"),
+    ),
 ];
 
 /// A configuration problem. Each names where it is.
@@ -204,6 +209,21 @@ impl From<ConfigError> for ConfigErrors {
 /// ordinary run's merged configuration, and so its run header, is unchanged. Array indices
 /// are written `[]`.
 pub const OPTIONAL_KEYS: &[&str] = &[
+    // `[multiview]` is not in default.toml (so that a configuration without it keeps its
+    // text): the section and every key of it.
+    "multiview",
+    "multiview.enabled",
+    "multiview.calibrators",
+    "multiview.calibrators[].separation",
+    "multiview.calibrators[].position_angle",
+    "multiview.calibrators[].flux",
+    "multiview.cycle",
+    "multiview.solution",
+    "multiview.slew_rate",
+    "multiview.settle",
+    "multiview.max_gap",
+    "multiview.max_jump",
+    "multiview.calibrator_position_error",
     "frequency.calibrator_sky_frequency",
     "frequency.calibrator_bandwidth",
     "frequency.calibrator_channels",

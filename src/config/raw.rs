@@ -21,6 +21,67 @@ pub struct RawConfig {
     pub imaging: RawImaging,
     #[serde(default)]
     pub bigradient: RawBigradient,
+    #[serde(default)]
+    pub multiview: RawMultiView,
+}
+
+/// `[multiview]` (absent in configurations older than it: off). Not in `default.toml`, so
+/// that a configuration without it keeps its text; every key absent takes [`Default`].
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawMultiView {
+    pub enabled: bool,
+    pub calibrators: Vec<RawMultiViewCalibrator>,
+    pub cycle: RawMultiViewCycle,
+    pub solution: String,
+    pub slew_rate: String,
+    pub settle: String,
+    pub max_gap: String,
+    pub max_jump: String,
+    pub calibrator_position_error: String,
+}
+
+/// One calibrator of `[multiview]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMultiViewCalibrator {
+    pub separation: String,
+    pub position_angle: String,
+    pub flux: String,
+}
+
+/// `multiview.cycle`: the sources in order, or a named order ("round robin").
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum RawMultiViewCycle {
+    Order(Vec<String>),
+    Named(String),
+}
+
+impl Default for RawMultiView {
+    fn default() -> Self {
+        let calibrator =
+            |separation: &str, position_angle: &str, flux: &str| RawMultiViewCalibrator {
+                separation: separation.into(),
+                position_angle: position_angle.into(),
+                flux: flux.into(),
+            };
+        RawMultiView {
+            enabled: false,
+            calibrators: vec![
+                calibrator("1.5 deg", "0 deg", "200 mJy"),
+                calibrator("1.2 deg", "120 deg", "150 mJy"),
+                calibrator("1.8 deg", "240 deg", "300 mJy"),
+            ],
+            cycle: RawMultiViewCycle::Named("round robin".into()),
+            solution: "antenna".into(),
+            slew_rate: "0.5 deg/s".into(),
+            settle: "5 s".into(),
+            max_gap: "10 min".into(),
+            max_jump: "90 deg".into(),
+            calibrator_position_error: "0.3 mas".into(),
+        }
+    }
 }
 
 /// `[bigradient]` (absent in configurations older than it: off).

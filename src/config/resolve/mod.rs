@@ -26,6 +26,7 @@ mod geometric;
 mod ground;
 mod imaging;
 mod ionosphere;
+mod multiview;
 mod observation;
 mod schedule;
 mod sources;
@@ -151,6 +152,25 @@ pub fn resolve(raw: &RawConfig) -> Result<Settings, Vec<ConfigError>> {
             "an interferometer needs at least two stations (ground plus space)",
         );
     }
+    let multiview = multiview::resolve(
+        &mut r,
+        &raw.multiview,
+        &sources.target,
+        (schedule.target_scan_s, schedule.calibrator_scan_s),
+        (multi_frequency, bigradient.is_some()),
+    );
+    if let Some(mv) = &multiview
+        && mv.cycle.cycle_s > observation.duration_s
+        && !r.failed(&["observation.duration"])
+    {
+        r.fail(
+            "multiview.cycle",
+            format!(
+                "the {}-s MultiView cycle is longer than the {}-s observation",
+                mv.cycle.cycle_s, observation.duration_s
+            ),
+        );
+    }
     let troposphere = troposphere::resolve(&mut r, &raw.troposphere);
     let ionosphere = ionosphere::resolve(&mut r, &raw.ionosphere);
     let geometric = geometric::resolve(&mut r, &raw.geometric);
@@ -160,6 +180,7 @@ pub fn resolve(raw: &RawConfig) -> Result<Settings, Vec<ConfigError>> {
     }
     Ok(Settings {
         bigradient: bigradient.map(|b| b.settings(&sources.target)),
+        multiview,
         start_utc: observation.start_utc,
         duration_s: observation.duration_s,
         seed: observation.seed,
