@@ -348,3 +348,52 @@ fn at_1_6_ghz_multiview_removes_the_ionospheres_gradient_that_ordinary_referenci
         "{full} of 9 antennas with gradients over the hour"
     );
 }
+
+/// 4. The astrometric offset against what the plane predicts: with the atmosphere off and
+///    only the calibrators' drawn a priori position errors `e_k`, each calibrator's phase is
+///    `-2 pi u . e_k`, so the plane puts the target at `-sum w_k e_k` and ordinary
+///    referencing at `-e_nearest`, independently of the phases' sizes. The position the
+///    residual baseline phases give must be that, to the least-squares fit's rounding.
+#[test]
+fn the_astrometric_offset_is_what_the_plane_makes_of_the_position_errors() {
+    let (preset, _) = aris::config::load(&aris::config::Sources {
+        presets: &["multiview-vlba-1.6ghz".to_string()],
+        file: None,
+    })
+    .unwrap();
+    let mut s = aris::config::Settings {
+        duration_s: 3600,
+        ionosphere: None,
+        ..preset
+    };
+    s.troposphere.enabled = false;
+    let run = pipeline::multiview::simulate_multiview(&s).unwrap();
+    let e = &run.position_errors_rad;
+    // 0.3 mas per axis, drawn: not zero.
+    assert!(e.iter().all(|x| x.0 != 0.0 && x.1 != 0.0), "{e:?}");
+    // The prediction, from barycentric weights computed here.
+    let mv = s.multiview.as_ref().unwrap();
+    let pierce: Vec<(f64, f64)> = mv.calibrators.iter().map(|c| c.offset_rad()).collect();
+    let w = barycentric(&[pierce[0], pierce[1], pierce[2]]);
+    let expected = (
+        -(w[0] * e[0].0 + w[1] * e[1].0 + w[2] * e[2].0),
+        -(w[0] * e[0].1 + w[1] * e[1].1 + w[2] * e[2].1),
+    );
+    let uas = 180.0 / PI * 3600.0 * 1e6;
+    for (name, got, want) in [
+        ("MultiView", run.multiview.offset_rad, expected),
+        ("nearest", run.nearest.offset_rad, (-e[1].0, -e[1].1)),
+    ] {
+        let miss = (got.0 - want.0).hypot(got.1 - want.1) * uas;
+        assert!(
+            miss < 0.01,
+            "{name}: ({:.3}, {:.3}) against ({:.3}, {:.3}) uas",
+            got.0 * uas,
+            got.1 * uas,
+            want.0 * uas,
+            want.1 * uas
+        );
+    }
+    let p = run.multiview.predicted_rad;
+    assert!((p.0 - expected.0).abs() * uas < 1e-9 && (p.1 - expected.1).abs() * uas < 1e-9);
+}
