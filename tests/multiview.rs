@@ -280,6 +280,16 @@ fn the_plane_residual_on_a_kolmogorov_screen_follows_the_structure_function() {
     assert!(mv_mean < 0.5 * pr_mean);
 }
 
+/// The preset `multiview-vlba-1.6ghz` over the built-in default.
+fn vlba_preset() -> aris::config::Settings {
+    aris::config::load(&aris::config::Sources {
+        presets: &["multiview-vlba-1.6ghz".to_string()],
+        file: None,
+    })
+    .unwrap()
+    .0
+}
+
 /// 3. The published trend (Rioja et al. 2017): at 1.6 GHz on the VLBA, with a 1.2-1.8 deg
 ///    calibrator triangle, MultiView recovers coherence that ordinary phase referencing to the
 ///    nearest calibrator loses to the ionosphere, on the same lines of sight (the preset
@@ -289,11 +299,7 @@ fn the_plane_residual_on_a_kolmogorov_screen_follows_the_structure_function() {
 ///    coherence at least doubled, residual RMS and astrometric offset smaller.
 #[test]
 fn at_1_6_ghz_multiview_removes_the_ionospheres_gradient_that_ordinary_referencing_keeps() {
-    let (preset, _) = aris::config::load(&aris::config::Sources {
-        presets: &["multiview-vlba-1.6ghz".to_string()],
-        file: None,
-    })
-    .unwrap();
+    let preset = vlba_preset();
     // The preset, an hour long, position errors off.
     let s = aris::config::Settings {
         duration_s: 3600,
@@ -356,11 +362,7 @@ fn at_1_6_ghz_multiview_removes_the_ionospheres_gradient_that_ordinary_referenci
 ///    residual baseline phases give must be that, to the least-squares fit's rounding.
 #[test]
 fn the_astrometric_offset_is_what_the_plane_makes_of_the_position_errors() {
-    let (preset, _) = aris::config::load(&aris::config::Sources {
-        presets: &["multiview-vlba-1.6ghz".to_string()],
-        file: None,
-    })
-    .unwrap();
+    let preset = vlba_preset();
     let mut s = aris::config::Settings {
         duration_s: 3600,
         ionosphere: None,

@@ -339,9 +339,9 @@ impl MultiView {
                             jump_rad: (connected - predicted).abs(),
                         }))
                     } else {
-                        tracks[k]
-                            .last_mut()
-                            .map(|tr| tr.points.push((t, connected)));
+                        if let Some(tr) = tracks[k].last_mut() {
+                            tr.points.push((t, connected));
+                        }
                         None
                     }
                 }

@@ -297,6 +297,10 @@ impl Residuals {
     }
 }
 
+/// Per target second of one series: the MultiView correction and ordinary referencing's, rad
+/// (`None` where there is none).
+type Corrections = BTreeMap<u32, (Option<f64>, Option<f64>)>;
+
 fn negated((e, n): (f64, f64)) -> (f64, f64) {
     (-e, -n)
 }
@@ -338,7 +342,7 @@ pub fn simulate_multiview(s: &Settings) -> Result<MultiViewRun> {
             .collect(),
     };
     let scans = mv.cycle.scans_within(s.duration_s);
-    let mut corrections: Vec<BTreeMap<u32, (Option<f64>, Option<f64>)>> = Vec::new();
+    let mut corrections: Vec<Corrections> = Vec::new();
     let mut gradients = Vec::new();
     let mut unconnected = BTreeMap::new();
     for sr in &series {
@@ -387,15 +391,46 @@ pub fn simulate_multiview(s: &Settings) -> Result<MultiViewRun> {
         gradients.push(GradientSeries { name, points });
         corrections.push(corr);
     }
-    let (mut r_mv, mut r_pr) = (Residuals::default(), Residuals::default());
-    // Baseline residuals: from the per-antenna corrections (against the reference antenna)
-    // or from the baselines' own.
     let target_seconds: Vec<u32> = scans
         .iter()
         .filter(|(s, _)| *s == MultiViewSource::Target)
         .flat_map(|(_, r)| r.clone())
         .collect();
-    for &t in &target_seconds {
+    let (r_mv, r_pr) = score(
+        mv.solution,
+        &series,
+        &corrections,
+        &target_seconds,
+        &g,
+        &phase,
+    );
+    let nearest = solver.nearest();
+    Ok(MultiViewRun {
+        // Referencing subtracts the calibrators' phases -2 pi u.e: the target appears at -e.
+        multiview: r_mv.figures(negated(weights.image_shift_rad(&errors))),
+        nearest: r_pr.figures(negated(errors[nearest])),
+        nearest_calibrator: nearest,
+        position_errors_rad: errors,
+        weights: weights.at_target,
+        gradients,
+        unconnected,
+        time: mv.cycle.time(s.duration_s, mv.calibrators.len()),
+    })
+}
+
+/// The target's residual baseline phases of both methods: from the per-antenna corrections
+/// (against the reference antenna) or from the baselines' own.
+fn score(
+    solution: MultiViewSolution,
+    series: &[Series],
+    corrections: &[Corrections],
+    target_seconds: &[u32],
+    g: &Geometry,
+    phase: &dyn Fn(usize, usize, usize) -> f64,
+) -> (Residuals, Residuals) {
+    let n = g.codes.len();
+    let (mut r_mv, mut r_pr) = (Residuals::default(), Residuals::default());
+    for &t in target_seconds {
         let tu = t as usize;
         for a in 0..n {
             for b in a + 1..n {
@@ -404,7 +439,7 @@ pub fn simulate_multiview(s: &Settings) -> Result<MultiViewRun> {
                     continue;
                 }
                 let uv = (g.uv[a][tu].0 - g.uv[b][tu].0, g.uv[a][tu].1 - g.uv[b][tu].1);
-                let (c_mv, c_pr) = match mv.solution {
+                let (c_mv, c_pr) = match solution {
                     MultiViewSolution::Antenna => {
                         let get = |i: usize| -> (Option<f64>, Option<f64>) {
                             if i == 0 {
@@ -437,16 +472,5 @@ pub fn simulate_multiview(s: &Settings) -> Result<MultiViewRun> {
             }
         }
     }
-    let nearest = solver.nearest();
-    Ok(MultiViewRun {
-        // Referencing subtracts the calibrators' phases -2 pi u.e: the target appears at -e.
-        multiview: r_mv.figures(negated(weights.image_shift_rad(&errors))),
-        nearest: r_pr.figures(negated(errors[nearest])),
-        nearest_calibrator: nearest,
-        position_errors_rad: errors,
-        weights: weights.at_target,
-        gradients,
-        unconnected,
-        time: mv.cycle.time(s.duration_s, mv.calibrators.len()),
-    })
+    (r_mv, r_pr)
 }
