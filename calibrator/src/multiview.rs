@@ -293,16 +293,6 @@ impl MultiView {
         self.nearest
     }
 
-    /// The plane weights of every calibrator together.
-    pub fn weights(&self) -> PlaneWeights {
-        // Checked in `new`.
-        PlaneWeights::new(&self.config.offsets_rad).unwrap_or(PlaneWeights {
-            at_target: Vec::new(),
-            east: Vec::new(),
-            north: Vec::new(),
-        })
-    }
-
     /// Connect one series' calibrator scans (any order; a scan of an unknown calibrator is
     /// ignored) into tracks, and solve the plane at each of `target_times_s`.
     pub fn solve(&self, scans: &[ScanPhase], target_times_s: &[f64]) -> Vec<TargetSolution> {

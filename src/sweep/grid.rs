@@ -561,7 +561,15 @@ impl Grid {
         for (key, value) in self.fixed_keys(sim) {
             set_path(&mut table, key, value).map_err(|e| self.blame().at("[sweep]", "sweep", e))?;
         }
-        config::resolve_table(table).map_err(|e| self.resolve_error(point, &e))
+        let (s, text) = config::resolve_table(table).map_err(|e| self.resolve_error(point, &e))?;
+        if s.multiview.is_some() {
+            return Err(self.blame().at(
+                "multiview",
+                "multiview.enabled",
+                "sweeps do not run the MultiView path (aris run does)".to_string(),
+            ));
+        }
+        Ok((s, text))
     }
 
     /// The configuration under the axes: the built-in default, `[sweep] presets`, `[config]`.
