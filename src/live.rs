@@ -690,7 +690,7 @@ fn correlator_stage(cx: &StageContext) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     say("subscribed")?;
     cx.control.go()?;
-    let mut correlator = CorrelatorStage::new(s, n)?;
+    let mut correlator = CorrelatorStage::new(s, &load_header(&cx.args.dir)?)?;
     for t in 0..s.duration_s {
         cx.fault.at(t);
         reached(t);
@@ -705,7 +705,9 @@ fn correlator_stage(cx: &StageContext) -> Result<()> {
             })?;
             second.push(sample);
         }
-        out.send(&correlator.second(t, second)?)?;
+        if let Some(fringes) = correlator.second(t, second)? {
+            out.send(&fringes)?;
+        }
     }
     for inbox in &mut inputs {
         if inbox.recv()?.is_some() {
@@ -716,8 +718,8 @@ fn correlator_stage(cx: &StageContext) -> Result<()> {
     out.end()
 }
 
-/// The calibrator process: a solution batch and a calibrated batch per fringe batch, and
-/// one more of each at the end.
+/// The calibrator process: the solution and calibrated batches each fringe batch releases
+/// (one per data second), and those released at the end.
 fn calibrator_stage(cx: &StageContext) -> Result<()> {
     let solutions = cx.ipc.publisher(Stream::Solutions, 16 * 1024)?;
     let calibrated = cx.ipc.publisher(Stream::Calibrated, 64 * 1024)?;
@@ -727,16 +729,21 @@ fn calibrator_stage(cx: &StageContext) -> Result<()> {
     say("subscribed")?;
     cx.control.go()?;
     let mut calibrator = CalibratorStage::new(cx.s, &load_header(&cx.args.dir)?)?;
+    let send = |messages: pipeline::CalibratorMessages| -> Result<()> {
+        for b in &messages.solutions {
+            solutions.send(b)?;
+        }
+        for b in &messages.calibrated {
+            calibrated.send(b)?;
+        }
+        Ok(())
+    };
     while let Some(batch) = input.recv_message::<FringeBatch>()? {
         cx.fault.at(batch.t_s);
         reached(batch.t_s);
-        let (a, b) = calibrator.batch(batch)?;
-        solutions.send(&a)?;
-        calibrated.send(&b)?;
+        send(calibrator.batch(batch)?)?;
     }
-    let (a, b) = calibrator.finish(cx.s.duration_s);
-    solutions.send(&a)?;
-    calibrated.send(&b)?;
+    send(calibrator.finish())?;
     solutions.end()?;
     calibrated.end()
 }

@@ -148,12 +148,13 @@ pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded>
             report.readable_extent()
         );
     }
-    // Every needed stream must cover the replayed seconds.
-    let mut seconds = samples.iter().map(Vec::len).min().unwrap_or(0);
-    if from >= FromStage::Calibrator {
-        seconds = seconds.min(fringes.len());
-    }
+    // Every needed stream must cover the replayed seconds. A second without fringes has no
+    // batch, so a damaged fringe stream is known to reach only past its last batch.
     let full = header.duration_s as usize;
+    let mut seconds = samples.iter().map(Vec::len).min().unwrap_or(0);
+    if from >= FromStage::Calibrator && damage.is_some() {
+        seconds = seconds.min(fringes.last().map_or(0, |b| b.t_s as usize + 1));
+    }
     if seconds < full {
         if !readable_part {
             bail!(
@@ -173,7 +174,7 @@ pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded>
         }
     }
     let cut = seconds < full;
-    fringes.truncate(seconds);
+    fringes.retain(|b| (b.t_s as usize) < seconds);
     if cut {
         // Calibrated batches of a cut run cannot be trusted past the cut: re-image only what
         // the recording holds for whole seconds.
@@ -238,13 +239,10 @@ fn replay_keeping(
         ..
     } = loaded;
     let cut = settings.duration_s != header.duration_s;
-    // A stage's message `seq` depends only on its inputs up to second `seq`: in a replay cut
-    // short, the messages from the cut on (the final flush) are not comparable.
-    let comparable = if cut {
-        u64::from(settings.duration_s)
-    } else {
-        u64::MAX
-    };
+    // A readable part is a prefix of what the recorder received, and every message in it
+    // was produced from inputs before the cut (the station streams lead the others): in a
+    // replay cut short, the messages the recording holds are compared, the rest (the final
+    // flush among them) are not comparable.
     let (tx, rx) = bounded::<Emitted>(1024);
     let names: BTreeMap<Stream, String> = Stream::all(header.stations.len())
         .into_iter()
@@ -256,7 +254,7 @@ fn replay_keeping(
         for m in rx {
             // Cut short, the recording holds each stream up to its own point.
             let held = expected.get(&m.stream).map_or(0, |v| v.len() as u64);
-            if m.seq >= comparable || (comparable != u64::MAX && m.seq >= held) {
+            if cut && m.seq >= held {
                 continue;
             }
             let n = compared.entry(m.stream).or_default();

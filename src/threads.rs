@@ -18,11 +18,11 @@ use crossbeam_channel::{Sender, bounded};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use pipeline::{
-    CalibratorStage, CorrelatorStage, Emitted, FringeTap, Output, RunResult, SampleTap, Settings,
+    CalibratorMessages, CalibratorStage, CorrelatorStage, Emitted, FringeTap, Output, RunResult, SampleTap, Settings,
     Stream, Taps, emit,
 };
 use recordings::RunHeader;
-use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch};
+use recordings::wire::{CalibratedBatch, FringeBatch};
 use stations::array::Station;
 
 /// An [`Output`] over a bounded crossbeam channel: a recorder's or a verifier's thread takes
@@ -105,7 +105,6 @@ pub fn stream(
         fringes: mut fringe_tap,
         imaging: mut imaging_tap,
     } = Taps::new(s, &header, keep_visibilities)?;
-    let n_stations = header.stations.len();
     let (stations, recorded) = match feed {
         Feed::Simulate(st) => (st, None),
         Feed::Replay(r) => (Vec::new(), Some(r)),
@@ -115,7 +114,7 @@ pub fn stream(
         None => (None, None, None),
     };
     let mut correlator = match fringes_in {
-        None => Some(CorrelatorStage::new(s, n_stations)?),
+        None => Some(CorrelatorStage::new(s, &header)?),
         Some(_) => None,
     };
     let mut calibrator = match calibrated_in {
@@ -168,8 +167,9 @@ pub fn stream(
                 for sample in &batch {
                     sample_tap.add(sample);
                 }
-                if let Some(correlator) = correlator.as_mut() {
-                    let fringes = correlator.second(t, batch)?;
+                if let Some(correlator) = correlator.as_mut()
+                    && let Some(fringes) = correlator.second(t, batch)?
+                {
                     emit(output, Stream::Fringes, &fringes)?;
                     if tx_fringes.send(fringes).is_err() {
                         return Ok(sample_tap);
@@ -189,10 +189,17 @@ pub fn stream(
             Ok(sample_tap)
         });
         let cal = scope.spawn(move || -> Result<FringeTap> {
-            let send = |(solutions, calibrated): (SolutionBatch, CalibratedBatch)| {
-                emit(output, Stream::Solutions, &solutions)?;
-                emit(output, Stream::Calibrated, &calibrated)?;
-                Ok::<_, anyhow::Error>(tx_cal.send(calibrated).is_ok())
+            let send = |messages: CalibratorMessages| {
+                for solutions in &messages.solutions {
+                    emit(output, Stream::Solutions, solutions)?;
+                }
+                for calibrated in messages.calibrated {
+                    emit(output, Stream::Calibrated, &calibrated)?;
+                    if tx_cal.send(calibrated).is_err() {
+                        return Ok(false);
+                    }
+                }
+                Ok::<_, anyhow::Error>(true)
             };
             for batch in rx_fringes {
                 fringe_tap.add(&batch)?;
@@ -204,7 +211,7 @@ pub fn stream(
             }
             match calibrator.as_mut() {
                 Some(c) => {
-                    send(c.finish(duration))?;
+                    send(c.finish())?;
                 }
                 None => {
                     for batch in calibrated_in.into_iter().flatten() {

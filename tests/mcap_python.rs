@@ -129,6 +129,20 @@ fn python_mcap_readers_decode_our_recordings_to_the_same_values() {
         assert_eq!(f(&pf["vis"][j][0]).to_bits(), v.re.to_bits());
         assert_eq!(f(&pf["vis"][j][1]).to_bits(), v.im.to_bits());
     }
+    // The derived fields: the baseline's name from the codes, amplitude and phase.
+    assert_eq!(pf["stations"], serde_json::json!(codes));
+    assert_eq!(
+        pf["baseline_name"],
+        format!(
+            "{}-{}",
+            codes[usize::from(f0.baseline[0])],
+            codes[usize::from(f0.baseline[1])]
+        )
+    );
+    for (j, v) in f0.vis.iter().enumerate() {
+        assert_eq!(f(&pf["amplitude"][j]).to_bits(), v.norm().to_bits());
+        assert_eq!(f(&pf["phase_rad"][j]).to_bits(), v.arg().to_bits());
+    }
     let (seq, c) = calibrated.unwrap();
     let pc = &py["samples"]["calibrated"];
     assert_eq!(pc["seq"], seq);

@@ -30,21 +30,25 @@ pub fn simulate_here(
     } else {
         Taps::new(s, &header, false)?
     };
-    let mut correlator = CorrelatorStage::new(s, header.stations.len())?;
+    let mut correlator = CorrelatorStage::new(s, &header)?;
     let mut calibrator = CalibratorStage::new(s, &header)?;
     for t in 0..s.duration_s {
         let batch: Vec<_> = stations.iter().map(|st| st.sample(t)).collect();
         for sample in &batch {
             taps.samples.add(sample);
         }
-        let fringes = correlator.second(t, batch)?;
+        let Some(fringes) = correlator.second(t, batch)? else {
+            continue;
+        };
         taps.fringes.add(&fringes)?;
-        let (_, calibrated) = calibrator.batch(fringes)?;
-        taps.imaging.add(&calibrated)?;
+        for calibrated in calibrator.batch(fringes)?.calibrated {
+            taps.imaging.add(&calibrated)?;
+        }
     }
     correlator.finish()?;
-    let (_, calibrated) = calibrator.finish(s.duration_s);
-    taps.imaging.add(&calibrated)?;
+    for calibrated in calibrator.finish().calibrated {
+        taps.imaging.add(&calibrated)?;
+    }
     let mut timing = BTreeMap::new();
     timing.insert("stream_s", t0.elapsed().as_secs_f64());
     taps.finish(s, header, timing)

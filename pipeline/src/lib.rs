@@ -46,6 +46,6 @@ pub use settings::{
     TroposphereSettings,
 };
 pub use stages::{
-    CalibratorStage, CorrelatorStage, Emitted, FringeTap, ImagingTap, Output, SampleTap, Stream,
+    CalibratorMessages, CalibratorStage, CorrelatorStage, Emitted, FringeTap, ImagingTap, Output, SampleTap, Stream,
     Taps, emit,
 };

@@ -6,12 +6,13 @@
 //! stream order, which is what makes their results bit-identical:
 //!
 //! ```text
-//! Vec<StationSample> (one second) --CorrelatorStage--> FringeBatch
-//! FringeBatch --CalibratorStage--> SolutionBatch + CalibratedBatch
+//! Vec<StationSample> (one second) --CorrelatorStage--> FringeBatch (if any fringe)
+//! FringeBatch --CalibratorStage--> SolutionBatch + CalibratedBatch (one per data second)
 //! StationSample -> SampleTap; FringeBatch -> FringeTap; CalibratedBatch -> ImagingTap
 //! ```
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use anyhow::{Context, Result};
 
@@ -19,7 +20,7 @@ use calibrator::Calibrator;
 use correlator::Correlator;
 use imager::{Imager, ImagerConfig, Visibility};
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch, StreamMessage, encode};
-use recordings::{RunHeader, SourceRole, StationKind, StationSample};
+use recordings::{CalSolution, RunHeader, SourceRole, StationKind, StationSample};
 
 use crate::plan::{calibrator_error_from_header, correlator_config, secondary_error_from_header};
 use crate::results::{
@@ -129,34 +130,50 @@ pub fn emit<T: StreamMessage>(
 /// The correlator stage: one second of every station's samples in, one fringe batch out.
 pub struct CorrelatorStage {
     correlator: Correlator,
+    stations: Arc<[String]>,
     seq: u64,
 }
 
+/// The station codes of the run of `header`, by station index, as every batch carries them.
+fn station_codes(header: &RunHeader) -> Arc<[String]> {
+    header.stations.iter().map(|s| s.code.clone()).collect()
+}
+
 impl CorrelatorStage {
-    /// The correlator of the configured observation with `n_stations` stations.
-    pub fn new(s: &Settings, n_stations: usize) -> Result<Self> {
+    /// The correlator of the configured observation of the run of `header`.
+    pub fn new(s: &Settings, header: &RunHeader) -> Result<Self> {
         Ok(CorrelatorStage {
-            correlator: Correlator::new(correlator_config(s, n_stations))?,
+            correlator: Correlator::new(correlator_config(s, header.stations.len()))?,
+            stations: station_codes(header),
             seq: 0,
         })
     }
 
     /// Correlate second `t_s`: `samples` holds every station's sample of that second in
-    /// station order (eqs 4-2, 4-3).
-    pub fn second(&mut self, t_s: u32, samples: Vec<StationSample>) -> Result<FringeBatch> {
+    /// station order (eqs 4-2, 4-3). A second in which no baseline formed a fringe (every
+    /// antenna slewing, say) has no batch: a stream message carries data or does not exist.
+    pub fn second(
+        &mut self,
+        t_s: u32,
+        samples: Vec<StationSample>,
+    ) -> Result<Option<FringeBatch>> {
         let mut fringes = Vec::new();
         for sample in samples {
             self.correlator
                 .process_into(sample, &mut fringes)
                 .context("correlator")?;
         }
+        if fringes.is_empty() {
+            return Ok(None);
+        }
         let batch = FringeBatch {
             seq: self.seq,
             t_s,
+            stations: self.stations.clone(),
             fringes,
         };
         self.seq += 1;
-        Ok(batch)
+        Ok(Some(batch))
     }
 
     /// End of the station streams: every station must have sent every second.
@@ -166,11 +183,26 @@ impl CorrelatorStage {
     }
 }
 
+/// What the calibrator stage released while processing one fringe batch (or at the end of
+/// the stream): its solutions and its phase-referenced target fringes, each split into one
+/// message per data second and stamped with it, so that a recording shows them at the time
+/// of the data they hold and not when they were released (about a switching cycle later).
+#[derive(Debug, Default)]
+pub struct CalibratorMessages {
+    /// One batch per second in which a solution's scan centre falls, in time order.
+    pub solutions: Vec<SolutionBatch>,
+    /// One batch per run of target fringes of the same second, in release order (time, then
+    /// baseline), so the imager sees the fringes in the order the calibrator released them.
+    pub calibrated: Vec<CalibratedBatch>,
+}
+
 /// The calibrator stage: fringe batches in; solutions and phase-referenced target fringes
-/// out (eqs 4-5, 4-6), one batch of each per input batch and one more at the end.
+/// out (eqs 4-5, 4-6), in messages of one data second each ([`CalibratorMessages`]).
 pub struct CalibratorStage {
     calibrator: Calibrator,
-    seq: u64,
+    stations: Arc<[String]>,
+    seq_solutions: u64,
+    seq_calibrated: u64,
 }
 
 impl CalibratorStage {
@@ -197,46 +229,78 @@ impl CalibratorStage {
             }
             None => calibrator,
         };
-        Ok(CalibratorStage { calibrator, seq: 0 })
+        Ok(CalibratorStage {
+            calibrator,
+            stations: station_codes(header),
+            seq_solutions: 0,
+            seq_calibrated: 0,
+        })
     }
 
-    fn batches(
-        &mut self,
-        t_s: u32,
-        out: calibrator::CalibratorOutput,
-    ) -> (SolutionBatch, CalibratedBatch) {
-        let seq = self.seq;
-        self.seq += 1;
-        (
-            SolutionBatch {
-                seq,
-                t_s,
-                solutions: out.solutions,
-            },
-            CalibratedBatch {
-                seq,
-                t_s,
-                fringes: out.calibrated,
-            },
-        )
+    fn messages(&mut self, out: calibrator::CalibratorOutput) -> CalibratorMessages {
+        let mut by_second: BTreeMap<u32, Vec<CalSolution>> = BTreeMap::new();
+        for solution in out.solutions {
+            by_second
+                .entry(solution_second(&solution))
+                .or_default()
+                .push(solution);
+        }
+        let solutions = by_second
+            .into_iter()
+            .map(|(t_s, solutions)| {
+                self.seq_solutions += 1;
+                SolutionBatch {
+                    seq: self.seq_solutions - 1,
+                    t_s,
+                    stations: self.stations.clone(),
+                    solutions,
+                }
+            })
+            .collect();
+        let mut calibrated: Vec<CalibratedBatch> = Vec::new();
+        for fringe in out.calibrated {
+            match calibrated.last_mut() {
+                Some(b) if b.t_s == fringe.t_s => b.fringes.push(fringe),
+                _ => {
+                    calibrated.push(CalibratedBatch {
+                        seq: self.seq_calibrated,
+                        t_s: fringe.t_s,
+                        stations: self.stations.clone(),
+                        fringes: vec![fringe],
+                    });
+                    self.seq_calibrated += 1;
+                }
+            }
+        }
+        CalibratorMessages {
+            solutions,
+            calibrated,
+        }
     }
 
     /// Process one fringe batch.
-    pub fn batch(&mut self, batch: FringeBatch) -> Result<(SolutionBatch, CalibratedBatch)> {
+    pub fn batch(&mut self, batch: FringeBatch) -> Result<CalibratorMessages> {
         let mut out = calibrator::CalibratorOutput::default();
         for f in batch.fringes {
             self.calibrator
                 .process_into(f, &mut out)
                 .context("calibrator")?;
         }
-        Ok(self.batches(batch.t_s, out))
+        Ok(self.messages(out))
     }
 
-    /// End of the fringe stream: close the last scans; `t_s` is the observation length.
-    pub fn finish(&mut self, t_s: u32) -> (SolutionBatch, CalibratedBatch) {
+    /// End of the fringe stream: close the last scans.
+    pub fn finish(&mut self) -> CalibratorMessages {
         let out = self.calibrator.finish();
-        self.batches(t_s, out)
+        self.messages(out)
     }
+}
+
+/// The data second of a solution: the whole second in which its scan centre (a solution
+/// interval's centre for a secondary solution) falls.
+pub fn solution_second(s: &CalSolution) -> u32 {
+    // Centres lie inside the observation (0 to its length in s), far inside u32.
+    s.t_centre_s.floor() as u32
 }
 
 /// Wrap a phase into (-pi, pi].

@@ -43,6 +43,10 @@ def main(path, station_topic):
                     "source": f0.source,
                     "uvw_m": list(f0.uvw_m),
                     "vis": [[v.re, v.im] for v in f0.vis],
+                    "baseline_name": f0.baseline_name,
+                    "amplitude": [v.amplitude for v in f0.vis],
+                    "phase_rad": [v.phase_rad for v in f0.vis],
+                    "stations": list(decoded.stations),
                 }
             if topic == "/calibrator/calibrated" and "calibrated" not in out["samples"]:
                 if len(decoded.fringes) > 0:
