@@ -231,6 +231,9 @@ fn service_name(run_id: &str, stream: Stream) -> String {
         Stream::Fringes => format!("aris/{run_id}/fringes"),
         Stream::Solutions => format!("aris/{run_id}/solutions"),
         Stream::Calibrated => format!("aris/{run_id}/calibrated"),
+        Stream::DirtyImage => format!("aris/{run_id}/image/dirty"),
+        Stream::RestoredImage => format!("aris/{run_id}/image/restored"),
+        Stream::ImageResult => format!("aris/{run_id}/image/result"),
     }
 }
 
@@ -752,12 +755,16 @@ fn calibrator_stage(cx: &StageContext) -> Result<()> {
 /// folder's files, the exchange files asked for and the summary text.
 fn imager_stage(cx: &StageContext) -> Result<()> {
     let s = cx.s;
+    let products = Stream::PRODUCTS
+        .iter()
+        .map(|&st| Ok((st, cx.ipc.publisher(st, 64 * 1024)?)))
+        .collect::<Result<BTreeMap<Stream, Outbox>>>()?;
     say("ready")?;
     cx.control.expect("subscribe")?;
     let header = load_header(&cx.args.dir)?;
     let mut inputs: Vec<Inbox> = Stream::all(cx.n)
         .into_iter()
-        .filter(|st| *st != Stream::Solutions)
+        .filter(|st| *st != Stream::Solutions && !Stream::PRODUCTS.contains(st))
         .map(|st| cx.ipc.subscriber(st))
         .collect::<Result<_>>()?;
     say("subscribed")?;
@@ -786,7 +793,7 @@ fn imager_stage(cx: &StageContext) -> Result<()> {
                 reached(b.t_s);
                 taps.imaging.add(&b)?;
             }
-            Stream::Solutions => {}
+            _ => {}
         }
         Ok(())
     })?;
@@ -798,6 +805,12 @@ fn imager_stage(cx: &StageContext) -> Result<()> {
         cx.args.dir.join("summary.txt"),
         crate::report::summary_text(s, &result),
     )?;
+    for m in pipeline::product_messages(s, &result)? {
+        products[&m.stream].emit(m)?;
+    }
+    for outbox in products.values() {
+        outbox.end()?;
+    }
     Ok(())
 }
 

@@ -9,6 +9,7 @@ use std::thread::JoinHandle;
 use anyhow::{Result, anyhow, bail};
 use crossbeam_channel::bounded;
 
+use recordings::products::{ImageResult, StampedImage};
 use recordings::recording::{RecordingWriter, Topic};
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch};
 use recordings::{RunHeader, StationSample};
@@ -38,6 +39,10 @@ impl RecordingSession {
                 Stream::Fringes => writer.add_topic::<FringeBatch>(&name)?,
                 Stream::Solutions => writer.add_topic::<SolutionBatch>(&name)?,
                 Stream::Calibrated => writer.add_topic::<CalibratedBatch>(&name)?,
+                Stream::DirtyImage | Stream::RestoredImage => {
+                    writer.add_topic::<StampedImage>(&name)?
+                }
+                Stream::ImageResult => writer.add_topic::<ImageResult>(&name)?,
             };
             topics.insert(stream, topic);
             names.insert(stream, name);

@@ -29,12 +29,14 @@ pub enum FromStage {
 }
 
 /// The streams a replay from `from` produces again (and so can verify).
-fn produced(from: FromStage) -> &'static [Stream] {
-    match from {
+fn produced(from: FromStage) -> Vec<Stream> {
+    let streams: &[Stream] = match from {
         FromStage::Correlator => &[Stream::Fringes, Stream::Solutions, Stream::Calibrated],
         FromStage::Calibrator => &[Stream::Solutions, Stream::Calibrated],
         FromStage::Imager => &[],
-    }
+    };
+    // The imager runs again in every replay: its results are produced again too.
+    streams.iter().copied().chain(Stream::PRODUCTS).collect()
 }
 
 /// The run header of a recording, read without decompressing its chunks.
@@ -405,6 +407,11 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
         text: out,
     })
 }
+
+/// The Foxglove layout for our recordings (`aris inspect --foxglove-layout`): its panels
+/// name the topics and fields of the default observation's recordings (the orbiting antenna
+/// VSOP2, the ground antenna KP, the baseline KP-VSOP2 as the global variable `baseline`).
+pub const FOXGLOVE_LAYOUT: &str = include_str!("../docs/foxglove-layout.json");
 
 /// The fields `aris inspect --plot /station/<CODE>/<field>` can draw (the target's line of
 /// sight), with their axis labels.

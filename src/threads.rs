@@ -18,8 +18,8 @@ use crossbeam_channel::{Sender, bounded};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use pipeline::{
-    CalibratorMessages, CalibratorStage, CorrelatorStage, Emitted, FringeTap, Output, RunResult, SampleTap, Settings,
-    Stream, Taps, emit,
+    CalibratorMessages, CalibratorStage, CorrelatorStage, Emitted, FringeTap, Output, RunResult,
+    SampleTap, Settings, Stream, Taps, emit,
 };
 use recordings::RunHeader;
 use recordings::wire::{CalibratedBatch, FringeBatch};
@@ -89,7 +89,8 @@ pub enum Feed {
 
 /// Stream a run through the correlator, the calibrator and the imager, one thread each.
 /// With an `output`, every stream a stage produces here is also sent there, encoded (a
-/// recorder, or a verifier), from the stage that produced it. `keep_visibilities` keeps every
+/// recorder, or a verifier), from the stage that produced it, and the imager's results last
+/// (`pipeline::product_messages`). `keep_visibilities` keeps every
 /// visibility in the result, for the exchange files.
 pub fn stream(
     s: &Settings,
@@ -243,5 +244,11 @@ pub fn stream(
     })?;
     bar.finish_and_clear();
     timing.insert("stream_s", t1.elapsed().as_secs_f64());
-    taps.finish(s, header, timing)
+    let result = taps.finish(s, header, timing)?;
+    if let Some(out) = output {
+        for m in pipeline::product_messages(s, &result)? {
+            out.emit(m)?;
+        }
+    }
+    Ok(result)
 }

@@ -175,7 +175,11 @@ fn live_and_one_process_runs_give_the_same_messages_and_results() {
     let (a, a_complete) = streams(&one.join("run.mcap"));
     let (b, b_complete) = streams(&live.join("run.mcap"));
     assert!(a_complete && b_complete);
-    assert_eq!(a.len(), 14, "11 stations, fringes, solutions, calibrated");
+    assert_eq!(
+        a.len(),
+        17,
+        "11 stations, fringes, solutions, calibrated, two images, the image result"
+    );
     for (topic, messages) in &a {
         assert_eq!(messages.len(), b[topic].len(), "{topic}");
         assert!(messages == &b[topic], "{topic}: the messages differ");
@@ -228,10 +232,11 @@ fn a_slow_consumer_receives_every_sample() {
 
 #[test]
 fn messages_larger_than_a_sample_travel_in_fragments() {
-    // The bigradient fixture's calibrator releases held target fringes in batches of up to
-    // 82 kB, more than the 64-KiB samples of the calibrated stream: such a batch used to hang
-    // the imager. Live, every message must equal the fixture's (the one-process recording of
-    // the same configuration) byte for byte.
+    // The images the imager publishes at the end (256 x 256 32-bit pixels, 256 KiB) are
+    // larger than the 64-KiB samples of their streams (as the bigradient calibrator's held
+    // fringes once were, in batches of up to 82 kB, which used to hang the imager). Live,
+    // every message must equal the fixture's (the one-process recording of the same
+    // configuration) byte for byte.
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("fragments");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/recordings");
@@ -251,8 +256,8 @@ fn messages_larger_than_a_sample_travel_in_fragments() {
     let (a, _) = streams(&root.join("small-bigradient.mcap"));
     let (b, complete) = streams(&live.join("run.mcap"));
     assert!(complete);
-    let largest = b["/calibrator/calibrated"].iter().map(Vec::len).max();
-    assert!(largest > Some(64 * 1024), "largest batch {largest:?} bytes");
+    let largest = b["/imager/restored"].iter().map(Vec::len).max();
+    assert!(largest > Some(64 * 1024), "largest image {largest:?} bytes");
     assert!(
         a == b,
         "a live message differs from the one-process recording"

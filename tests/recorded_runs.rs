@@ -82,10 +82,11 @@ fn every_fixture_replays_from_every_stage_message_for_message() {
             for (topic, n) in &r.compared {
                 assert_eq!(*n as usize, recorded[topic].len(), "{name} {topic}");
             }
+            // The imager's three result topics are produced again from every stage.
             let expected_topics = match from {
-                FromStage::Correlator => 3,
-                FromStage::Calibrator => 2,
-                FromStage::Imager => 0,
+                FromStage::Correlator => 3 + 3,
+                FromStage::Calibrator => 2 + 3,
+                FromStage::Imager => 3,
             };
             assert_eq!(r.compared.len(), expected_topics, "{name} from {from:?}");
             images.push(r.result.image.restored);

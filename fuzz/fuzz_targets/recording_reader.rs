@@ -5,6 +5,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use recordings::products::{ImageResult, StampedImage};
 use recordings::recording::scan;
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch, decode};
 use recordings::StationSample;
@@ -15,6 +16,8 @@ fuzz_target!(|data: &[u8]| {
         let _ = decode::<FringeBatch>(m.data);
         let _ = decode::<SolutionBatch>(m.data);
         let _ = decode::<CalibratedBatch>(m.data);
+        let _ = decode::<StampedImage>(m.data);
+        let _ = decode::<ImageResult>(m.data);
     });
     let _ = report.is_complete();
     let _ = report.readable_extent();

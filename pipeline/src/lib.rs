@@ -27,6 +27,7 @@
 pub mod astrometry;
 pub mod direct;
 pub mod plan;
+mod products;
 pub mod results;
 pub mod settings;
 pub mod stages;
@@ -37,6 +38,7 @@ pub use plan::{
     epoch_unix_ns, plan, plan_array, plan_station_range, plan_stations, run_header,
     secondary_error_from_header,
 };
+pub use products::{image_result, product_messages};
 pub use results::{
     BaselinePhases, BaselineSeries, KeptVisibilities, OrbitPoint, PhaseStats, ReferenceImage,
     RunResult, SeriesPoint, StationUsage, UvPoint,
@@ -46,6 +48,6 @@ pub use settings::{
     TroposphereSettings,
 };
 pub use stages::{
-    CalibratorMessages, CalibratorStage, CorrelatorStage, Emitted, FringeTap, ImagingTap, Output, SampleTap, Stream,
-    Taps, emit,
+    CalibratorMessages, CalibratorStage, CorrelatorStage, Emitted, FringeTap, ImagingTap, Output,
+    SampleTap, Stream, Taps, emit,
 };

@@ -19,6 +19,7 @@ use anyhow::{Context, Result};
 use calibrator::Calibrator;
 use correlator::Correlator;
 use imager::{Imager, ImagerConfig, Visibility};
+use recordings::products::{ImageResult, StampedImage};
 use recordings::wire::{CalibratedBatch, FringeBatch, SolutionBatch, StreamMessage, encode};
 use recordings::{CalSolution, RunHeader, SourceRole, StationKind, StationSample};
 
@@ -43,6 +44,12 @@ pub enum Stream {
     Solutions,
     /// The phase-referenced target fringes.
     Calibrated,
+    /// The dirty image, once at the end (`recordings::products`).
+    DirtyImage,
+    /// The restored image, once at the end.
+    RestoredImage,
+    /// The image's figures, once at the end, last.
+    ImageResult,
 }
 
 impl Stream {
@@ -59,14 +66,25 @@ impl Stream {
             Stream::Fringes => "/correlator/fringes".into(),
             Stream::Solutions => "/calibrator/solutions".into(),
             Stream::Calibrated => "/calibrator/calibrated".into(),
+            Stream::DirtyImage => "/imager/dirty".into(),
+            Stream::RestoredImage => "/imager/restored".into(),
+            Stream::ImageResult => "/imager/result".into(),
         }
     }
+
+    /// The imager's result streams, produced once the run's image is made.
+    pub const PRODUCTS: [Stream; 3] = [
+        Stream::DirtyImage,
+        Stream::RestoredImage,
+        Stream::ImageResult,
+    ];
 
     /// Every stream of a run with `n_stations` stations, in recording order.
     pub fn all(n_stations: usize) -> Vec<Stream> {
         (0..n_stations as u16)
             .map(Stream::Station)
             .chain([Stream::Fringes, Stream::Solutions, Stream::Calibrated])
+            .chain(Stream::PRODUCTS)
             .collect()
     }
 
@@ -77,6 +95,8 @@ impl Stream {
             Stream::Fringes => FringeBatch::TYPE_NAME,
             Stream::Solutions => SolutionBatch::TYPE_NAME,
             Stream::Calibrated => CalibratedBatch::TYPE_NAME,
+            Stream::DirtyImage | Stream::RestoredImage => StampedImage::TYPE_NAME,
+            Stream::ImageResult => ImageResult::TYPE_NAME,
         }
     }
 }
@@ -152,11 +172,7 @@ impl CorrelatorStage {
     /// Correlate second `t_s`: `samples` holds every station's sample of that second in
     /// station order (eqs 4-2, 4-3). A second in which no baseline formed a fringe (every
     /// antenna slewing, say) has no batch: a stream message carries data or does not exist.
-    pub fn second(
-        &mut self,
-        t_s: u32,
-        samples: Vec<StationSample>,
-    ) -> Result<Option<FringeBatch>> {
+    pub fn second(&mut self, t_s: u32, samples: Vec<StationSample>) -> Result<Option<FringeBatch>> {
         let mut fringes = Vec::new();
         for sample in samples {
             self.correlator

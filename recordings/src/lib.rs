@@ -26,6 +26,7 @@
 mod flags;
 pub mod geometry;
 mod messages;
+pub mod products;
 pub mod recording;
 mod run_header;
 mod schedule;

@@ -5,8 +5,10 @@
 //!   says what it is): `json` = the [`RunHeader`] as JSON (full configuration, seed, program
 //!   version), plus `seed`, `aris_version` and `start_utc` for a human with `mcap info`;
 //! - one channel per stream (topic `/station/<CODE>`, `/correlator/fringes`,
-//!   `/calibrator/solutions`, `/calibrator/calibrated`), message encoding `cdr`, schema
-//!   encoding `ros2msg` ([`crate::wire`]); log and publish time = observation start + `t_s`;
+//!   `/calibrator/solutions`, `/calibrator/calibrated`, and the imager's `/imager/dirty`,
+//!   `/imager/restored`, `/imager/result`), message encoding `cdr`, schema encoding `ros2msg`
+//!   ([`crate::wire`], [`crate::products`]); log and publish time = observation start +
+//!   `t_s`, the second of the data the message carries;
 //! - chunked, zstd-compressed; a chunk is closed at least every [`FLUSH_INTERVAL`] so a crash
 //!   loses at most that much;
 //! - metadata `aris.end` last, with the message count of every topic: its presence says the

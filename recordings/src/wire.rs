@@ -197,10 +197,9 @@ impl Serialize for SolutionBatch {
 
 impl<'de> Deserialize<'de> for SolutionBatch {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (seq, t_s, stations, solutions) =
-            forms::BatchIn::<forms::SolutionIn>::deserialize(d)?
-                .checked()
-                .map_err(serde::de::Error::custom)?;
+        let (seq, t_s, stations, solutions) = forms::BatchIn::<forms::SolutionIn>::deserialize(d)?
+            .checked()
+            .map_err(serde::de::Error::custom)?;
         Ok(SolutionBatch {
             seq,
             t_s,
@@ -218,10 +217,9 @@ impl Serialize for CalibratedBatch {
 
 impl<'de> Deserialize<'de> for CalibratedBatch {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (seq, t_s, stations, fringes) =
-            forms::BatchIn::<forms::CalibratedIn>::deserialize(d)?
-                .checked()
-                .map_err(serde::de::Error::custom)?;
+        let (seq, t_s, stations, fringes) = forms::BatchIn::<forms::CalibratedIn>::deserialize(d)?
+            .checked()
+            .map_err(serde::de::Error::custom)?;
         Ok(CalibratedBatch {
             seq,
             t_s,
@@ -365,8 +363,8 @@ impl StreamMessage for CalibratedBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Complex, DelayErrors, Flags, LineOfSight, Pointing, SourceRole};
     use crate::CalibratedFringe;
+    use crate::{Complex, DelayErrors, Flags, LineOfSight, Pointing, SourceRole};
 
     fn sample() -> StationSample {
         let los = LineOfSight {
@@ -480,7 +478,8 @@ mod tests {
             .windows(8)
             .position(|w| w == re)
             .expect("model.re on the wire");
-        let word = |k: usize| f64::from_le_bytes(bytes[at + 8 * k..at + 8 * k + 8].try_into().unwrap());
+        let word =
+            |k: usize| f64::from_le_bytes(bytes[at + 8 * k..at + 8 * k + 8].try_into().unwrap());
         assert_eq!(word(1), -0.4);
         assert!((word(2) - 0.5).abs() < 1e-15);
         assert!((word(3) - (-0.4f64).atan2(0.3)).abs() < 1e-15);
@@ -531,8 +530,14 @@ mod tests {
         let pointings: Vec<(String, u64)> = [
             ("POINTING_SLEWING", Pointing::Slewing),
             ("POINTING_TARGET", Pointing::OnSource(SourceRole::Target)),
-            ("POINTING_CALIBRATOR", Pointing::OnSource(SourceRole::Calibrator)),
-            ("POINTING_SECONDARY", Pointing::OnSource(SourceRole::Secondary)),
+            (
+                "POINTING_CALIBRATOR",
+                Pointing::OnSource(SourceRole::Calibrator),
+            ),
+            (
+                "POINTING_SECONDARY",
+                Pointing::OnSource(SourceRole::Secondary),
+            ),
             ("POINTING_FRINGE_FINDER", Pointing::FringeFinder),
         ]
         .iter()

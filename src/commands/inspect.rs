@@ -1,4 +1,5 @@
-//! `aris inspect`: describe a recording, or plot one field of a station stream.
+//! `aris inspect`: describe a recording, plot one field of a station stream, or print the
+//! Foxglove layout for recordings.
 
 use std::path::PathBuf;
 
@@ -10,7 +11,13 @@ use super::{Failure, Outcome};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The recording (run.mcap).
-    pub recording: PathBuf,
+    #[arg(required_unless_present = "foxglove_layout")]
+    pub recording: Option<PathBuf>,
+    /// Print the Foxglove layout for our recordings (docs/foxglove-layout.json: station delay
+    /// components, fringe phases of a chosen baseline before and after referencing, the
+    /// calibrator solutions, flags and the images); import it in Foxglove's Layouts menu.
+    #[arg(long, conflicts_with = "plot")]
+    pub foxglove_layout: bool,
     /// Plot one field of a station stream: /station/<CODE>/<delay|troposphere|tec|elevation|sefd>.
     #[arg(long, value_name = "TOPIC/FIELD")]
     pub plot: Option<String>,
@@ -21,14 +28,18 @@ pub struct Args {
 
 /// Print the description (or plot); a damaged or incomplete recording exits 1 after it.
 pub fn run(a: Args) -> Outcome {
+    let Some(recording) = a.recording.filter(|_| !a.foxglove_layout) else {
+        print!("{}", replay::FOXGLOVE_LAYOUT);
+        return Ok(());
+    };
     let (text, whole) = match a.plot {
-        Some(what) => replay::plot_field(&a.recording, &what, &a.out).map(|n| {
+        Some(what) => replay::plot_field(&recording, &what, &a.out).map(|n| {
             (
                 format!("{n} samples plotted to {}\n", a.out.display()),
                 true,
             )
         }),
-        None => replay::inspect(&a.recording).map(|i| (i.text, i.complete)),
+        None => replay::inspect(&recording).map(|i| (i.text, i.complete)),
     }
     .map_err(Failure::Input)?;
     print!("{text}");
