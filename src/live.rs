@@ -752,7 +752,8 @@ fn calibrator_stage(cx: &StageContext) -> Result<()> {
 }
 
 /// The imager process: every stream but the solutions into the taps, then the results
-/// folder's files, the exchange files asked for and the summary text.
+/// folder's files, the exchange files asked for and the summary text, then the results'
+/// messages to the recorder; it ends once the orchestrator says the recorder has them.
 fn imager_stage(cx: &StageContext) -> Result<()> {
     let s = cx.s;
     let products = Stream::PRODUCTS
@@ -811,7 +812,9 @@ fn imager_stage(cx: &StageContext) -> Result<()> {
     for outbox in products.values() {
         outbox.end()?;
     }
-    Ok(())
+    // Samples a subscriber has not yet taken go with their publisher's process: stay until
+    // the recorder has them all (the orchestrator says so once the recorder is done).
+    cx.control.expect("release")
 }
 
 /// The recorder process: every stream into the run's MCAP file, which is closed (and stays
@@ -1462,6 +1465,10 @@ impl<'a> Watched<'a> {
             "done" => {
                 procs[k].done = true;
                 self.done += 1;
+                // The recorder is last: it has taken the imager's results, which may go.
+                if k + 1 == procs.len() {
+                    procs[self.imager].tell("release");
+                }
                 return Ok(self.done == procs.len());
             }
             _ => bail!(
