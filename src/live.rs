@@ -231,6 +231,9 @@ fn service_name(run_id: &str, stream: Stream) -> String {
         Stream::Fringes => format!("aris/{run_id}/fringes"),
         Stream::Solutions => format!("aris/{run_id}/solutions"),
         Stream::Calibrated => format!("aris/{run_id}/calibrated"),
+        Stream::DirtyImage => format!("aris/{run_id}/image/dirty"),
+        Stream::RestoredImage => format!("aris/{run_id}/image/restored"),
+        Stream::ImageResult => format!("aris/{run_id}/image/result"),
     }
 }
 
@@ -690,7 +693,7 @@ fn correlator_stage(cx: &StageContext) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     say("subscribed")?;
     cx.control.go()?;
-    let mut correlator = CorrelatorStage::new(s, n)?;
+    let mut correlator = CorrelatorStage::new(s, &load_header(&cx.args.dir)?)?;
     for t in 0..s.duration_s {
         cx.fault.at(t);
         reached(t);
@@ -705,7 +708,9 @@ fn correlator_stage(cx: &StageContext) -> Result<()> {
             })?;
             second.push(sample);
         }
-        out.send(&correlator.second(t, second)?)?;
+        if let Some(fringes) = correlator.second(t, second)? {
+            out.send(&fringes)?;
+        }
     }
     for inbox in &mut inputs {
         if inbox.recv()?.is_some() {
@@ -716,8 +721,8 @@ fn correlator_stage(cx: &StageContext) -> Result<()> {
     out.end()
 }
 
-/// The calibrator process: a solution batch and a calibrated batch per fringe batch, and
-/// one more of each at the end.
+/// The calibrator process: the solution and calibrated batches each fringe batch releases
+/// (one per data second), and those released at the end.
 fn calibrator_stage(cx: &StageContext) -> Result<()> {
     let solutions = cx.ipc.publisher(Stream::Solutions, 16 * 1024)?;
     let calibrated = cx.ipc.publisher(Stream::Calibrated, 64 * 1024)?;
@@ -727,30 +732,40 @@ fn calibrator_stage(cx: &StageContext) -> Result<()> {
     say("subscribed")?;
     cx.control.go()?;
     let mut calibrator = CalibratorStage::new(cx.s, &load_header(&cx.args.dir)?)?;
+    let send = |messages: pipeline::CalibratorMessages| -> Result<()> {
+        for b in &messages.solutions {
+            solutions.send(b)?;
+        }
+        for b in &messages.calibrated {
+            calibrated.send(b)?;
+        }
+        Ok(())
+    };
     while let Some(batch) = input.recv_message::<FringeBatch>()? {
         cx.fault.at(batch.t_s);
         reached(batch.t_s);
-        let (a, b) = calibrator.batch(batch)?;
-        solutions.send(&a)?;
-        calibrated.send(&b)?;
+        send(calibrator.batch(batch)?)?;
     }
-    let (a, b) = calibrator.finish(cx.s.duration_s);
-    solutions.send(&a)?;
-    calibrated.send(&b)?;
+    send(calibrator.finish())?;
     solutions.end()?;
     calibrated.end()
 }
 
 /// The imager process: every stream but the solutions into the taps, then the results
-/// folder's files, the exchange files asked for and the summary text.
+/// folder's files, the exchange files asked for and the summary text, then the results'
+/// messages to the recorder; it ends once the orchestrator says the recorder has them.
 fn imager_stage(cx: &StageContext) -> Result<()> {
     let s = cx.s;
+    let products = Stream::PRODUCTS
+        .iter()
+        .map(|&st| Ok((st, cx.ipc.publisher(st, 64 * 1024)?)))
+        .collect::<Result<BTreeMap<Stream, Outbox>>>()?;
     say("ready")?;
     cx.control.expect("subscribe")?;
     let header = load_header(&cx.args.dir)?;
     let mut inputs: Vec<Inbox> = Stream::all(cx.n)
         .into_iter()
-        .filter(|st| *st != Stream::Solutions)
+        .filter(|st| *st != Stream::Solutions && !Stream::PRODUCTS.contains(st))
         .map(|st| cx.ipc.subscriber(st))
         .collect::<Result<_>>()?;
     say("subscribed")?;
@@ -779,7 +794,7 @@ fn imager_stage(cx: &StageContext) -> Result<()> {
                 reached(b.t_s);
                 taps.imaging.add(&b)?;
             }
-            Stream::Solutions => {}
+            _ => {}
         }
         Ok(())
     })?;
@@ -791,7 +806,15 @@ fn imager_stage(cx: &StageContext) -> Result<()> {
         cx.args.dir.join("summary.txt"),
         crate::report::summary_text(s, &result),
     )?;
-    Ok(())
+    for m in pipeline::product_messages(s, &result)? {
+        products[&m.stream].emit(m)?;
+    }
+    for outbox in products.values() {
+        outbox.end()?;
+    }
+    // Samples a subscriber has not yet taken go with their publisher's process: stay until
+    // the recorder has them all (the orchestrator says so once the recorder is done).
+    cx.control.expect("release")
 }
 
 /// The recorder process: every stream into the run's MCAP file, which is closed (and stays
@@ -1442,6 +1465,10 @@ impl<'a> Watched<'a> {
             "done" => {
                 procs[k].done = true;
                 self.done += 1;
+                // The recorder is last: it has taken the imager's results, which may go.
+                if k + 1 == procs.len() {
+                    procs[self.imager].tell("release");
+                }
                 return Ok(self.done == procs.len());
             }
             _ => bail!(

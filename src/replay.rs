@@ -29,12 +29,14 @@ pub enum FromStage {
 }
 
 /// The streams a replay from `from` produces again (and so can verify).
-fn produced(from: FromStage) -> &'static [Stream] {
-    match from {
+fn produced(from: FromStage) -> Vec<Stream> {
+    let streams: &[Stream] = match from {
         FromStage::Correlator => &[Stream::Fringes, Stream::Solutions, Stream::Calibrated],
         FromStage::Calibrator => &[Stream::Solutions, Stream::Calibrated],
         FromStage::Imager => &[],
-    }
+    };
+    // The imager runs again in every replay: its results are produced again too.
+    streams.iter().copied().chain(Stream::PRODUCTS).collect()
 }
 
 /// The run header of a recording, read without decompressing its chunks.
@@ -148,12 +150,13 @@ pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded>
             report.readable_extent()
         );
     }
-    // Every needed stream must cover the replayed seconds.
-    let mut seconds = samples.iter().map(Vec::len).min().unwrap_or(0);
-    if from >= FromStage::Calibrator {
-        seconds = seconds.min(fringes.len());
-    }
+    // Every needed stream must cover the replayed seconds. A second without fringes has no
+    // batch, so a damaged fringe stream is known to reach only past its last batch.
     let full = header.duration_s as usize;
+    let mut seconds = samples.iter().map(Vec::len).min().unwrap_or(0);
+    if from >= FromStage::Calibrator && damage.is_some() {
+        seconds = seconds.min(fringes.last().map_or(0, |b| b.t_s as usize + 1));
+    }
     if seconds < full {
         if !readable_part {
             bail!(
@@ -173,7 +176,7 @@ pub fn load(path: &Path, from: FromStage, readable_part: bool) -> Result<Loaded>
         }
     }
     let cut = seconds < full;
-    fringes.truncate(seconds);
+    fringes.retain(|b| (b.t_s as usize) < seconds);
     if cut {
         // Calibrated batches of a cut run cannot be trusted past the cut: re-image only what
         // the recording holds for whole seconds.
@@ -238,13 +241,10 @@ fn replay_keeping(
         ..
     } = loaded;
     let cut = settings.duration_s != header.duration_s;
-    // A stage's message `seq` depends only on its inputs up to second `seq`: in a replay cut
-    // short, the messages from the cut on (the final flush) are not comparable.
-    let comparable = if cut {
-        u64::from(settings.duration_s)
-    } else {
-        u64::MAX
-    };
+    // A readable part is a prefix of what the recorder received, and every message in it
+    // was produced from inputs before the cut (the station streams lead the others): in a
+    // replay cut short, the messages the recording holds are compared, the rest (the final
+    // flush among them) are not comparable.
     let (tx, rx) = bounded::<Emitted>(1024);
     let names: BTreeMap<Stream, String> = Stream::all(header.stations.len())
         .into_iter()
@@ -256,7 +256,7 @@ fn replay_keeping(
         for m in rx {
             // Cut short, the recording holds each stream up to its own point.
             let held = expected.get(&m.stream).map_or(0, |v| v.len() as u64);
-            if m.seq >= comparable || (comparable != u64::MAX && m.seq >= held) {
+            if cut && m.seq >= held {
                 continue;
             }
             let n = compared.entry(m.stream).or_default();
@@ -407,6 +407,11 @@ pub fn inspect(path: &Path) -> Result<Inspection> {
         text: out,
     })
 }
+
+/// The Foxglove layout for our recordings (`aris inspect --foxglove-layout`): its panels
+/// name the topics and fields of the default observation's recordings (the orbiting antenna
+/// VSOP2, the ground antenna KP, the baseline KP-VSOP2 as the global variable `baseline`).
+pub const FOXGLOVE_LAYOUT: &str = include_str!("../docs/foxglove-layout.json");
 
 /// The fields `aris inspect --plot /station/<CODE>/<field>` can draw (the target's line of
 /// sight), with their axis labels.

@@ -27,6 +27,7 @@ mod flags;
 pub mod geometry;
 mod messages;
 pub mod multiview;
+pub mod products;
 pub mod recording;
 mod run_header;
 mod schedule;
